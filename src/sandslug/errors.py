@@ -1,0 +1,45 @@
+"""Typed errors of sandslug.
+
+Every error a user can cause is a :class:`SandslugError`: the CLI prints its message as one
+line ``error: …`` and exits with :attr:`SandslugError.exit_code` (2). A run that diverges raises
+:class:`BlowUpError` (exit code 3) after keeping what it had written.
+"""
+
+from __future__ import annotations
+
+
+class SandslugError(ValueError):
+    """A bad input: the message names the field, the value and what would be valid."""
+
+    exit_code = 2
+
+    def __init__(self, message: str, field: str | None = None):
+        super().__init__(message)
+        self.field = field
+
+
+class SpecError(SandslugError):
+    """A spec (TOML file, preset or keyword arguments) that does not validate."""
+
+
+class OutputError(SandslugError):
+    """An output directory that cannot be written or already holds another run."""
+
+
+class BlowUpError(RuntimeError):
+    """A simulation that produced NaN, an inverted element, a lost disc, …"""
+
+    exit_code = 3
+
+
+def check_positive(name: str, value: float) -> float:
+    """Raise :class:`SandslugError` unless ``value`` is a finite number > 0."""
+    import math
+
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise SandslugError(f"{name} = {value!r} is not a number; it must be > 0", name) from None
+    if not math.isfinite(v) or v <= 0.0:
+        raise SandslugError(f"{name} = {value!r} must be a finite number > 0", name)
+    return v
