@@ -1,0 +1,295 @@
+"""The ``sandslug`` command.
+
+Every error a user can cause prints one line ``error: …`` to stderr and exits 2; a simulation
+that blows up exits 3 after keeping what it wrote; an interrupted run exits 130.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from contextlib import contextmanager
+from pathlib import Path
+from typing import List, Optional
+
+import click
+import typer
+
+try:  # typer >= 0.20 vendors its own click
+    from typer._click import exceptions as _tce
+
+    _CLICK_EXC = (click.exceptions.ClickException, _tce.ClickException)
+    _ABORT = (click.exceptions.Abort, typer.Abort)
+    _NO_ARGS = (getattr(_tce, "NoArgsIsHelpError", ()),)
+except ImportError:  # pragma: no cover
+    _CLICK_EXC = (click.exceptions.ClickException,)
+    _ABORT = (click.exceptions.Abort,)
+    _NO_ARGS = ()
+
+from .errors import BlowUpError, SandslugError, SpecError
+
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    help="Sand slugs striking foam-backed buffer plates (Liu, Wadley & Deshpande 2014).",
+)
+
+OutOpt = typer.Option(..., "--out", help="Output directory.")
+OverwriteOpt = typer.Option(False, "--overwrite", help="Replace results already in --out.")
+
+
+# ---------------------------------------------------------------------------------------------
+# lumped model
+# ---------------------------------------------------------------------------------------------
+
+
+@app.command()
+def lumped(
+    sigma_bar: float = typer.Option(..., "--sigma-bar", help="σ̄_c = σ_c ε_s/(ρ̄ ρ_s v_0²)"),
+    H_bar: float = typer.Option(..., "--H-bar", help="H̄ = H/c"),
+    psi: float = typer.Option(0.7, "--psi", help="ψ = ρ̄ ρ_s H/m_f"),
+    m_bar: float = typer.Option(1.0, "--m-bar", help="m̄ = m_f/(ρ_c c)"),
+    rho_bar: float = typer.Option(0.2, "--rho-bar", help="slug relative density ρ̄"),
+    eps_D: float = typer.Option(0.8, "--eps-D", help="core densification strain ε_D"),
+    rho_max: float = typer.Option(0.9, "--rho-max", help="maximum packing ρ̄_max"),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+):
+    """Solve the lumped-parameter model (§2) for one buffer plate."""
+    from .lumped import solve
+
+    r = solve(sigma_bar, H_bar, psi=psi, m_bar=m_bar, rho_bar=rho_bar, eps_D=eps_D,
+              rho_max=rho_max)
+    d = r.to_dict()
+    if as_json:
+        typer.echo(json.dumps(d))
+        return
+    from rich.console import Console
+    from rich.table import Table
+
+    t = Table(title=f"lumped model: σ̄_c = {sigma_bar:g}, H̄ = {H_bar:g}, ψ = {psi:g}")
+    t.add_column("quantity")
+    t.add_column("value", justify="right")
+    for k in ("regime", "eps_c_max_over_eps_D", "t_bar_end", "t_bar_core_densified",
+              "t_bar_sand_densified", "v_bar_sand_densified", "I_t_over_I0"):
+        v = d[k]
+        t.add_row(k, v if isinstance(v, str) else ("—" if v is None else f"{v:.6g}"))
+    Console().print(t)
+
+
+@app.command("map")
+def map_(
+    out: Path = OutOpt,
+    psi: float = typer.Option(0.7, "--psi"),
+    m_bar: float = typer.Option(1.0, "--m-bar"),
+    rho_bar: float = typer.Option(0.2, "--rho-bar"),
+    eps_D: float = typer.Option(0.8, "--eps-D"),
+    rho_max: float = typer.Option(0.9, "--rho-max"),
+    n: int = typer.Option(400, "--n", help="grid points per axis"),
+    overwrite: bool = OverwriteOpt,
+):
+    """Regime map (Fig. 5): DIR/regime_map.nc and DIR/regime_map.png."""
+    from .demo import write_map
+    from .io import prepare_output_dir
+
+    if n < 2 or n > 5000:
+        raise SandslugError(f"--n = {n} must lie in [2, 5000]", "n")
+    out = prepare_output_dir(out, overwrite, kind="map")
+    write_map(out, psi=psi, m_bar=m_bar, rho_bar=rho_bar, eps_D=eps_D, rho_max=rho_max, n=n)
+    typer.echo(f"wrote {out / 'regime_map.nc'} and {out / 'regime_map.png'}")
+
+
+# ---------------------------------------------------------------------------------------------
+# simulations
+# ---------------------------------------------------------------------------------------------
+
+
+def _parse_set(items: List[str]) -> dict:
+    """``section.key=value`` overrides; values parsed as TOML scalars."""
+    import tomllib
+
+    over: dict = {}
+    for item in items:
+        if "=" not in item or "." not in item.split("=", 1)[0]:
+            raise SpecError(f"--set {item!r} must look like section.key=value, e.g. sand.seed=3",
+                            "set")
+        lhs, rhs = item.split("=", 1)
+        section, key = lhs.strip().split(".", 1)
+        try:
+            value = tomllib.loads(f"v = {rhs.strip()}")["v"]
+        except tomllib.TOMLDecodeError:
+            value = rhs.strip()
+        over.setdefault(section, {})[key] = value
+    return over
+
+
+def build_spec(spec_file: Optional[Path], preset: Optional[str], attachment: Optional[str] = None,
+               t_end_bar: Optional[float] = None, cb_over_H: Optional[float] = None,
+               frames: Optional[int] = None, sets: Optional[List[str]] = None):
+    """The spec of ``simulate``: a file or a preset, then the command-line overrides."""
+    from . import spec as S
+
+    if (spec_file is None) == (preset is None):
+        raise SpecError("give a SPEC.toml file or --preset NAME (one of "
+                        f"{', '.join(S.PRESET_NAMES)}), not both or neither", "spec")
+    sp = S.load_spec_file(spec_file) if spec_file is not None else S.load_preset(preset)
+    over: dict = {}
+    if attachment is not None:
+        if attachment not in S.ATTACHMENTS:
+            raise SpecError(f"--attachment {attachment!r} is not valid; valid: "
+                            f"{', '.join(S.ATTACHMENTS)}", "attachment")
+        over.setdefault("target", {})["attachment"] = attachment
+    if cb_over_H is not None:
+        if sp.target.kind != "block":
+            raise SpecError(f"--cb-over-H applies to a block target, not {sp.target.kind!r}",
+                            "cb_over_H")
+        over.setdefault("target", {}).update(cb_over_H=cb_over_H, thickness=None)
+    if t_end_bar is not None:
+        over.setdefault("run", {})["t_end_bar"] = t_end_bar
+    if frames is not None:
+        over.setdefault("run", {})["frames"] = frames
+    for sec, kv in _parse_set(sets or []).items():
+        over.setdefault(sec, {}).update(kv)
+    if over:
+        sp = S.with_overrides(sp, over)
+    return sp
+
+
+@contextmanager
+def progress_bar(label: str):
+    """A rich progress bar over simulated time: yields ``progress(t, t_end)``."""
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+    with Progress(TextColumn("[bold]{task.description}"), BarColumn(),
+                  TextColumn("t = {task.fields[t_us]:.2f}/{task.fields[t_end_us]:.2f} µs"),
+                  TimeElapsedColumn(), TimeRemainingColumn(), transient=False,
+                  console=None) as bar:
+        task = bar.add_task(label, total=1.0, t_us=0.0, t_end_us=0.0)
+
+        def cb(t: float, t_end: float):
+            bar.update(task, completed=min(t / t_end, 1.0) if t_end > 0 else 1.0,
+                       t_us=t * 1e6, t_end_us=t_end * 1e6)
+
+        yield cb
+
+
+def simulate_to(out: Path, sp, overwrite: bool = False, quiet: bool = False) -> dict:
+    """Run a spec and write its outputs; return the summary."""
+    from .io import prepare_output_dir, write_text
+    from .outputs import write_run
+    from .run import run
+
+    out = prepare_output_dir(out, overwrite, kind="simulate")
+    write_text(out / "spec.json", json.dumps(sp.model_dump(exclude_none=True), indent=2) + "\n")
+    lumped_res = None
+    if sp.target.kind == "plate":
+        from .lumped import solve
+
+        g = sp.target.plate(sp.sand).groups()
+        lumped_res = solve(g.sigma_bar, g.H_bar, psi=g.psi, m_bar=g.m_bar, rho_bar=g.rho_bar,
+                           eps_D=g.eps_D, rho_max=g.rho_max)
+    t0 = time.perf_counter()
+    if quiet:
+        result = run(sp)
+    else:
+        with progress_bar(sp.name) as cb:
+            result = run(sp, progress=cb)
+    wall = time.perf_counter() - t0
+    summary = write_run(out, sp, result, wall, lumped=lumped_res)
+    if result.frames:
+        from .frames import write_frames
+
+        write_frames(out, sp, result.frames)
+    return summary
+
+
+@app.command()
+def simulate(
+    spec_file: Optional[Path] = typer.Argument(None, metavar="[SPEC.toml]",
+                                               help="Scenario spec (TOML)."),
+    out: Path = OutOpt,
+    preset: Optional[str] = typer.Option(None, "--preset", help="rigid, block, block-pulse, "
+                                         "plate-pulse, G-I, G-II, G-III, G-IV"),
+    attachment: Optional[str] = typer.Option(None, "--attachment", help="attached | unattached"),
+    t_end_bar: Optional[float] = typer.Option(None, "--t-end-bar", help="end time, t v_0/H"),
+    cb_over_H: Optional[float] = typer.Option(None, "--cb-over-H", help="block thickness c_b/H"),
+    frames: Optional[int] = typer.Option(None, "--frames", help="number of snapshots"),
+    sets: List[str] = typer.Option([], "--set", help="override: section.key=value (repeatable)"),
+    overwrite: bool = OverwriteOpt,
+):
+    """Run a scenario: history.csv/.nc, summary.json and plots in --out."""
+    sp = build_spec(spec_file, preset, attachment, t_end_bar, cb_over_H, frames, sets)
+    s = simulate_to(out, sp, overwrite)
+    keys = ("I_t_max_over_I0", "I_t_avg_over_I0", "I_t_final_over_I0", "eps_c_max_over_eps_D",
+            "n_particles", "n_elements", "n_steps", "wall_time_s")
+    typer.echo(" ".join(f"{k}={s[k]:.4g}" if isinstance(s[k], float) else f"{k}={s[k]}"
+                        for k in keys if k in s and s[k] is not None))
+    typer.echo(f"wrote {out}")
+
+
+@app.command("export-lammps")
+def export_lammps(
+    spec_file: Optional[Path] = typer.Argument(None, metavar="[SPEC.toml]"),
+    out: Path = OutOpt,
+    preset: Optional[str] = typer.Option(None, "--preset"),
+    overwrite: bool = OverwriteOpt,
+):
+    """Write a LAMMPS input and data file for the same slug (cross-check against LAMMPS)."""
+    from .io import prepare_output_dir
+
+    sp = build_spec(spec_file, preset)
+    if sp.target.kind != "rigid":
+        raise SpecError(f"export-lammps writes the rigid-target problem; [target].kind is "
+                        f"{sp.target.kind!r}", "kind")
+    try:
+        from .dem.lammps import export_lammps as _export
+    except ImportError:
+        raise SandslugError("the LAMMPS exporter is not available in this version") from None
+    out = prepare_output_dir(out, overwrite, kind="export-lammps")
+    files = _export(sp, out)
+    typer.echo("wrote " + ", ".join(str(f) for f in (files or [out])))
+
+
+@app.command()
+def demo(
+    out: Path = typer.Option(Path("out/demo"), "--out", help="Output directory."),
+    overwrite: bool = OverwriteOpt,
+    quick: bool = typer.Option(False, "--quick", help="Fewer map points."),
+):
+    """The built-in default case: regime maps (Figs 5a, 5b), Fig. 6 and the coupled runs."""
+    from .demo import run_demo
+    from .io import prepare_output_dir
+
+    out = prepare_output_dir(out, overwrite, kind="demo")
+    files = run_demo(out, quick=quick)
+    typer.echo(f"wrote {len(files)} files to {out}:")
+    for f in files:
+        typer.echo(f"  {f}")
+
+
+def main(argv: Optional[list] = None) -> None:
+    """Console entry point: one-line errors, exit codes 2 (bad input) and 3 (blow-up)."""
+    try:
+        rv = app(args=argv, prog_name="sandslug", standalone_mode=False)
+    except SandslugError as e:
+        print(f"error: {e}", file=sys.stderr)
+        sys.exit(e.exit_code)
+    except BlowUpError as e:
+        print(f"error: simulation blew up: {e}", file=sys.stderr)
+        sys.exit(e.exit_code)
+    except _CLICK_EXC as e:
+        if _NO_ARGS and _NO_ARGS[0] and isinstance(e, _NO_ARGS):
+            print(e.format_message())
+            sys.exit(0)
+        msg = " ".join(e.format_message().split())
+        print(f"error: {msg}", file=sys.stderr)
+        sys.exit(2)
+    except (*_ABORT, KeyboardInterrupt):
+        print("error: interrupted", file=sys.stderr)
+        sys.exit(130)
+    sys.exit(rv if isinstance(rv, int) else 0)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()
