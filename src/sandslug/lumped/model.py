@@ -118,12 +118,14 @@ def _sample(sol, t0, t1, n):
 
 def solve(sigma_bar: float, H_bar: float, psi: float = P.PSI, m_bar: float = P.M_BAR,
           rho_bar: float = P.RHO_BAR, eps_D: float = P.EPS_D, rho_max: float = P.RHO_MAX,
-          n_history: int = 400) -> LumpedResult:
+          n_history: int = 400, method: str = "DOP853", rtol: float = RTOL,
+          atol: float = ATOL) -> LumpedResult:
     """Solve the lumped model for the normalised groups (Eqs 2.9–2.15, corrected).
 
     Returns a :class:`LumpedResult`; histories ``t_bar``, ``v_bar`` (face velocity / v_0) and
     ``eps_c_over_eps_D`` run from impact to the end of the event (core arrest or densification
-    and slug densification, whichever is later).
+    and slug densification, whichever is later). ``method``, ``rtol``, ``atol`` go to
+    ``solve_ivp`` (defaults: DOP853 at 1e-11, far tighter than the figures need).
     """
     g = P.Groups(sigma_bar=sigma_bar, H_bar=H_bar, psi=psi, m_bar=m_bar, rho_bar=rho_bar,
                  eps_D=eps_D, rho_max=rho_max)
@@ -140,8 +142,8 @@ def solve(sigma_bar: float, H_bar: float, psi: float = P.PSI, m_bar: float = P.M
     sand_dense = _event(lambda t, y: y[2] - 1.0, direction=1)
     # Phase A lasts at most until the slug densifies; ṡ_s ≥ (1 − v̄)/ε_s, v̄ < 1 keeps it finite.
     t_max = 1e3 * max(1.0, es) / max(1e-3, 1.0 - math.sqrt(max(g.sigma_bar, 0.0)))
-    solA = solve_ivp(_rhs_A(g), (0.0, t_max), [0.0, 0.0, 0.0], method="DOP853",
-                     events=[core_dense, sand_dense], rtol=RTOL, atol=ATOL, dense_output=True)
+    solA = solve_ivp(_rhs_A(g), (0.0, t_max), [0.0, 0.0, 0.0], method=method,
+                     events=[core_dense, sand_dense], rtol=rtol, atol=atol, dense_output=True)
     hit_i = len(solA.t_events[0]) > 0
     hit_ii = len(solA.t_events[1]) > 0
     if not (hit_i or hit_ii):  # pragma: no cover - guarded by the analysis of §2.1.1
@@ -174,8 +176,8 @@ def solve(sigma_bar: float, H_bar: float, psi: float = P.PSI, m_bar: float = P.M
     core_dense_B = _event(lambda t, y: y[1] - sf_dense, direction=1)
     # M v falls at the rate σ_c (momentum integral), so the arrest comes by t̄ = ε_s/σ̄_c
     tB_max = t1 + (2.0 * es / g.sigma_bar if g.sigma_bar > 0 else 1e3 + 1e3 / max(v1, 1e-12))
-    solB = solve_ivp(_rhs_B(g), (t1, tB_max + 1.0), [v1, sf1], method="DOP853",
-                     events=[arrest, core_dense_B], rtol=RTOL, atol=ATOL, dense_output=True)
+    solB = solve_ivp(_rhs_B(g), (t1, tB_max + 1.0), [v1, sf1], method=method,
+                     events=[arrest, core_dense_B], rtol=rtol, atol=atol, dense_output=True)
     tB = solB.t[-1]
     vB, sfB = solB.y[:, -1]
     tb, yb = _sample(solB.sol, t1, tB, n_history)
