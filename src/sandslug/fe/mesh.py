@@ -1,0 +1,137 @@
+"""Structured plane-strain meshes of blocks and buffer plates (paper §3.2).
+
+The structure occupies 0 ≤ x_1 ≤ W, 0 ≤ x_2 ≤ T with the rigid foundation at x_2 = 0 and the
+loaded (sand-facing) surface at x_2 = T; the slug travels in −x_2. Each layer of the stack (from
+the foundation up: the core then the face sheet of a buffer plate, or the single block) is cut
+into ``n`` equal rows of quadrilaterals, and each quadrilateral into four constant-strain
+triangles by its diagonals (a centre node), as in the paper. Layers share their interface nodes,
+so the mesh is conforming at the face/core interface.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import SandslugError
+
+
+@dataclass(frozen=True)
+class Layer:
+    """One layer of the stack: thickness (m), rows of quads through it, material id."""
+
+    thickness: float
+    rows: int
+    material: int
+
+
+@dataclass
+class Mesh:
+    """Nodes, triangles and the node sets the supports and the sand contact need.
+
+    ``x``: (Nn, 2) initial node coordinates (m); ``tri``: (Ne, 3) node indices, counter-clockwise;
+    ``mat``: (Ne,) material id per element; ``top_segments``: (Ns, 2) node pairs of the loaded
+    surface ordered from x_1 = 0 to W (each pair left→right, so the outward normal is +x_2);
+    ``bottom_nodes``: nodes on x_2 = 0 ordered in x_1; ``left_nodes`` / ``right_nodes``: nodes on
+    x_1 = 0 / W; ``interfaces``: for each internal layer boundary (from the bottom), the ordered
+    node indices on it; ``width`` W, ``height`` T, ``layers``.
+    """
+
+    x: np.ndarray
+    tri: np.ndarray
+    mat: np.ndarray
+    top_segments: np.ndarray
+    top_nodes: np.ndarray
+    bottom_nodes: np.ndarray
+    left_nodes: np.ndarray
+    right_nodes: np.ndarray
+    interfaces: list = field(default_factory=list)
+    width: float = 0.0
+    height: float = 0.0
+    layers: tuple = ()
+    n_columns: int = 0
+
+    @property
+    def n_nodes(self) -> int:
+        return self.x.shape[0]
+
+    @property
+    def n_elements(self) -> int:
+        return self.tri.shape[0]
+
+    def element_areas(self, x: np.ndarray | None = None) -> np.ndarray:
+        xx = self.x if x is None else x
+        a, b, c = xx[self.tri[:, 0]], xx[self.tri[:, 1]], xx[self.tri[:, 2]]
+        return 0.5 * ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (c[:, 0] - a[:, 0]) * (b[:, 1] - a[:, 1]))
+
+
+def structured_mesh(width: float, layers: list[Layer], lateral_size: float) -> Mesh:
+    """A stack of layers on 0 ≤ x_1 ≤ width, each quad split into four triangles.
+
+    ``lateral_size`` is rounded to an integer number of columns (at least one).
+    """
+    if not (math.isfinite(width) and width > 0):
+        raise SandslugError(f"mesh width = {width!r} must be > 0", "width")
+    if not (math.isfinite(lateral_size) and lateral_size > 0):
+        raise SandslugError(f"lateral_size = {lateral_size!r} must be > 0", "lateral_size")
+    if not layers:
+        raise SandslugError("a mesh needs at least one layer", "layers")
+    for ly in layers:
+        if not (ly.thickness > 0 and ly.rows >= 1):
+            raise SandslugError(f"bad layer {ly!r}: thickness > 0 and rows >= 1 needed", "layers")
+    nx = max(1, int(round(width / lateral_size)))
+    # corner-node rows (x_2 levels)
+    y_levels = [0.0]
+    row_mat = []
+    interface_rows = []
+    for k, ly in enumerate(layers):
+        y0 = y_levels[-1]
+        for r in range(1, ly.rows + 1):
+            y_levels.append(y0 + ly.thickness * r / ly.rows)
+            row_mat.append(ly.material)
+        if k < len(layers) - 1:
+            interface_rows.append(len(y_levels) - 1)
+    ny = len(row_mat)
+    xs = np.linspace(0.0, width, nx + 1)
+    ys = np.asarray(y_levels)
+    n_corner = (nx + 1) * (ny + 1)
+    corner = np.empty((n_corner, 2))
+    corner[:, 0] = np.tile(xs, ny + 1)
+    corner[:, 1] = np.repeat(ys, nx + 1)
+    cx = 0.5 * (xs[:-1] + xs[1:])
+    cy = 0.5 * (ys[:-1] + ys[1:])
+    centre = np.empty((nx * ny, 2))
+    centre[:, 0] = np.tile(cx, ny)
+    centre[:, 1] = np.repeat(cy, nx)
+    x = np.vstack([corner, centre])
+
+    j, i = np.meshgrid(np.arange(ny), np.arange(nx), indexing="ij")
+    i = i.ravel()
+    j = j.ravel()
+    n00 = j * (nx + 1) + i
+    n10 = n00 + 1
+    n01 = n00 + (nx + 1)
+    n11 = n01 + 1
+    nc = n_corner + j * nx + i
+    # four counter-clockwise triangles per quad: bottom, right, top, left
+    tri = np.empty((nx * ny, 4, 3), dtype=np.int64)
+    tri[:, 0] = np.stack([n00, n10, nc], axis=1)
+    tri[:, 1] = np.stack([n10, n11, nc], axis=1)
+    tri[:, 2] = np.stack([n11, n01, nc], axis=1)
+    tri[:, 3] = np.stack([n01, n00, nc], axis=1)
+    tri = tri.reshape(-1, 3)
+    mat = np.repeat(np.asarray(row_mat, dtype=np.int64)[j], 4)
+
+    top = ny * (nx + 1) + np.arange(nx + 1)
+    bottom = np.arange(nx + 1)
+    left = np.arange(ny + 1) * (nx + 1)
+    right = left + nx
+    segs = np.stack([top[:-1], top[1:]], axis=1)
+    interfaces = [r * (nx + 1) + np.arange(nx + 1) for r in interface_rows]
+    return Mesh(
+        x=x, tri=tri, mat=mat, top_segments=segs, top_nodes=top, bottom_nodes=bottom,
+        left_nodes=left, right_nodes=right, interfaces=interfaces, width=float(width),
+        height=float(ys[-1]), layers=tuple(layers), n_columns=nx,
+    )

@@ -1,0 +1,226 @@
+"""Scenario builder and the sand-free validation runner (``run.load = "pulse"``).
+
+:func:`build_model` turns a spec's ``[target]`` into an :class:`FEModel` (mesh, steel / foam
+materials, supports); the coupled loop uses it too. :func:`run_pulse` loads the top face with
+the rigid-face slug pressure p_0 = ρ̄ρ_s v_0²/ε_s for t = ε_s H/v_0 (paper-notes C4) — the load
+the sand would exert on a rigid stationary face — and records the contract of ``result.py``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import SandslugError
+from ..result import Frame, Progress, SimResult
+from . import materials as M
+from . import solver as S
+from .mesh import Layer, Mesh, structured_mesh
+from .supports import make_supports
+
+STEEL, FOAM = 0, 1
+
+
+def layers_for(spec) -> list[Layer]:
+    """The stack from the foundation up: block (c_b/40) or core (c/40) + face (h/5)."""
+    t, sand = spec.target, spec.sand
+    if t.kind == "block":
+        return [Layer(t.block_thickness(sand), t.block_layers, STEEL)]
+    if t.kind == "plate":
+        d = t.plate(sand)
+        return [Layer(d.c, t.core_layers, FOAM), Layer(t.face_thickness_for(sand), t.face_layers, STEEL)]
+    raise SandslugError(f"target.kind = {t.kind!r} has no FE model; valid: block, plate", "target.kind")
+
+
+def default_lateral_size(spec) -> float:
+    """The lateral element size when ``target.lateral_size`` is None.
+
+    Never finer than D/2 (the load's lateral scale is the disc diameter); as coarse as the thinnest
+    layer's elements (square elements there), so thick blocks stay cheap; at most W.
+    """
+    ls = layers_for(spec)
+    thinnest = min(ly.thickness / ly.rows for ly in ls)
+    return min(spec.sand.width, max(0.5 * spec.sand.diameter, thinnest))
+
+
+def materials_for(spec) -> list[M.Material]:
+    t, sand = spec.target, spec.sand
+    steel = M.elastic(t.density, t.modulus, t.poisson)
+    if t.kind != "plate":
+        return [steel]
+    d = t.plate(sand)
+    foam = M.foam(
+        density=d.rho_c, modulus=t.core_modulus, poisson=t.core_poisson, sigma_c=d.sigma_c,
+        eps_D=t.eps_D, E_t=t.hardening_modulus_value(), eta=t.core_viscosity_for(sand),
+    )
+    return [steel, foam]
+
+
+def build_model(spec, attachment: str | None = None, lateral_size: float | None = None) -> S.FEModel:
+    """The FE model of ``spec.target`` (kind "block" or "plate")."""
+    t = spec.target
+    ls = lateral_size if lateral_size is not None else (
+        t.lateral_size if t.lateral_size is not None else default_lateral_size(spec))
+    mesh = structured_mesh(spec.sand.width, layers_for(spec), ls)
+    sup = make_supports(mesh, attachment or t.attachment)
+    return S.FEModel(mesh, materials_for(spec), sup)
+
+
+def pressure_weights(mesh: Mesh) -> np.ndarray:
+    """Nodal forces (Nn, 2) of a unit pressure on the top surface, acting in −x_2: Σ = −W."""
+    f = np.zeros((mesh.n_nodes, 2))
+    a, b = mesh.top_segments[:, 0], mesh.top_segments[:, 1]
+    dx = mesh.x[b, 0] - mesh.x[a, 0]
+    np.add.at(f[:, 1], a, -0.5 * dx)
+    np.add.at(f[:, 1], b, -0.5 * dx)
+    return f
+
+
+def core_compression(model: S.FEModel, state: S.FEState) -> float:
+    """ε_c = Δc/c from the mean heights of the core/face interface and the bottom nodes."""
+    mesh = model.mesh
+    if not mesh.interfaces:
+        return 0.0
+    top = mesh.interfaces[0]
+    bot = mesh.bottom_nodes
+    c0 = mesh.x[top, 1].mean() - mesh.x[bot, 1].mean()
+    c = state.x[top, 1].mean() - state.x[bot, 1].mean()
+    return float(1.0 - c / c0)
+
+
+def resolve_dt(spec, model: S.FEModel) -> tuple[float, float]:
+    """(dt, dt_fe_stable): ``run.dt`` if given (≤ the limit, else SandslugError), else
+    ``fe_safety`` × the limit."""
+    lim = S.stable_dt(model.mesh, model.mtab)
+    if spec.run.dt is not None:
+        if spec.run.dt > lim:
+            raise SandslugError(
+                f"run.dt = {spec.run.dt:.4g} s exceeds the FE stability limit {lim:.4g} s "
+                f"(give run.dt <= {lim:.4g} or leave it out)", "run.dt")
+        return float(spec.run.dt), lim
+    return spec.run.fe_safety * lim, lim
+
+
+def default_t_end(spec, model: S.FEModel) -> float:
+    """Long enough: the pulse, the core's crush (I_0/σ_c, paper-notes §2), then several elastic
+    transits of the structure."""
+    sand, t = spec.sand, spec.target
+    tau = sand.eps_s * sand.height / sand.velocity
+    transit = 0.0
+    for ly in model.mesh.layers:
+        transit += ly.thickness / M.p_wave_speed(model.mtab[ly.material])
+    t_end = tau + 6.0 * 2.0 * transit
+    if t.kind == "plate":
+        d = t.plate(sand)
+        if d.sigma_c > 0:
+            t_end = max(t_end, 1.5 * sand.I0 / d.sigma_c + 4.0 * 2.0 * transit)
+    return max(t_end, 3.0 * tau)
+
+
+def run_pulse(spec, progress: Progress = None) -> SimResult:
+    """The ``load = "pulse"`` scenario: p_0 on the top face for ε_s H/v_0, no discs."""
+    if spec.target.kind not in ("block", "plate"):
+        raise SandslugError(
+            f"a pulse load needs target.kind block or plate, got {spec.target.kind!r}", "target.kind")
+    model = build_model(spec)
+    return run_pulse_model(spec, model, progress=progress)
+
+
+def run_pulse_model(spec, model: S.FEModel, progress: Progress = None,
+                    t_end: float | None = None) -> SimResult:
+    sand = spec.sand
+    state = S.init_state(model)
+    dt, lim = resolve_dt(spec, model)
+    if t_end is None:
+        t_end = (spec.run.t_end_bar * sand.time_unit if spec.run.t_end_bar is not None
+                 else default_t_end(spec, model))
+    p0, W = sand.p0, model.mesh.width
+    tau = sand.eps_s * sand.height / sand.velocity
+    n_total = max(1, int(math.ceil(t_end / dt - 1e-9)))
+    every = spec.run.sample_every or max(1, n_total // 2000)
+    unit = pressure_weights(model.mesh)
+    f_on = p0 * unit
+    n_full = int(math.floor(tau / dt))  # steps [n dt, (n+1) dt] fully inside the pulse
+    frac = tau / dt - n_full
+    f_frac = frac * f_on
+    f_off = np.zeros_like(f_on)
+    I0 = sand.I0
+
+    cols = ("t", "p_f", "p_t", "I_t", "I_f", "eps_c", "P_s", "kinetic", "elastic", "plastic",
+            "viscous", "contact_loss", "external_work", "internal_work")
+    hist = {c: [] for c in cols}
+    frames: list[Frame] = []
+    n_frames = int(spec.run.frames or 0)
+    frame_steps = set(int(round(k * n_total / max(1, n_frames - 1))) for k in range(n_frames)) if n_frames else set()
+    last = {"t": 0.0, "If": 0.0, "It": 0.0}
+
+    def sample():
+        a = state.acc
+        I_t = a[S.A_J_FOUND] / W
+        I_f = -a[S.A_J_EXT] / W
+        t = state.t
+        dtw = t - last["t"]
+        hist["t"].append(t)
+        hist["p_f"].append((I_f - last["If"]) / dtw if dtw > 0 else 0.0)
+        hist["p_t"].append((I_t - last["It"]) / dtw if dtw > 0 else 0.0)
+        hist["I_t"].append(I_t)
+        hist["I_f"].append(I_f)
+        hist["eps_c"].append(core_compression(model, state))
+        hist["P_s"].append(-S.momentum(state)[1] / W)
+        en = S.energies(model, state)
+        for k in ("kinetic", "elastic", "plastic", "viscous", "contact_loss", "external_work",
+                  "internal_work"):
+            hist[k].append(en[k] / W)
+        last.update(t=t, If=I_f, It=I_t)
+
+    def frame():
+        frames.append(Frame(t=state.t, nodes=state.x.copy(), node_v=state.v.copy(),
+                            triangles=model.mesh.tri.copy(),
+                            cell_data={"stress": state.sig.copy(), "eps_p": state.epsp.copy()}))
+
+    sample()
+    if 0 in frame_steps:
+        frame()
+    n = 0
+    while n < n_total:
+        # next stop: a sample, the pulse end, a frame, the end
+        stop = min(n_total, (n // every + 1) * every)
+        if n < n_full:
+            stop = min(stop, n_full)
+            f = f_on
+        elif n == n_full:
+            stop = n + 1
+            f = f_frac
+        else:
+            f = f_off
+        S.step(model, state, dt, f, stop - n)
+        n = stop
+        if n % every == 0 or n == n_total:
+            sample()
+            if progress is not None:
+                progress(state.t, t_end)
+        if n in frame_steps:
+            frame()
+
+    h = {k: np.asarray(v, dtype=float) for k, v in hist.items()}
+    mom_err = float(np.max(np.abs(h["P_s"] + h["I_t"] - h["I_f"])) / I0)
+    bal = h["kinetic"] + h["elastic"] + h["plastic"] + h["viscous"] + h["contact_loss"]
+    wmax = max(float(np.max(np.abs(h["external_work"]))), 1e-300)
+    en_err = float(np.max(np.abs(bal - h["external_work"])) / wmax)
+    info = {
+        "n_particles": 0,
+        "n_elements": int(model.mesh.n_elements),
+        "n_nodes": int(model.mesh.n_nodes),
+        "n_steps": int(state.n_steps),
+        "dt": float(dt),
+        "dt_fe_stable": float(lim),
+        "lateral_size": float(model.mesh.width / model.mesh.n_columns),
+        "momentum_balance_error": mom_err,
+        "energy_balance_error": en_err,
+        "pulse_duration": float(tau),
+        "p0": float(p0),
+        "I0": float(I0),
+        "engine": "fe-pulse",
+    }
+    return SimResult(history=h, info=info, frames=frames)
