@@ -85,13 +85,15 @@ def compression_histories_figure(results: dict, path: str | Path, coupled: dict 
     """
     fig, ax = plt.subplots(figsize=(6.0, 4.2))
     colours = {"G-I": "C0", "G-II": "C1", "G-III": "C2", "G-IV": "C3"}
-    t_max = 0.0
+    t_max = max([3.5] + [float(r.t_bar[-1]) * 1.05 for r in results.values()])
     for name, r in results.items():
-        ax.plot(r.t_bar, r.eps_c_over_eps_D, color=colours.get(name), label=f"{name} lumped")
-        t_max = max(t_max, float(r.t_bar[-1]))
+        # after the event nothing moves: hold the final compression to the edge of the plot
+        t = np.append(r.t_bar, t_max)
+        e = np.append(r.eps_c_over_eps_D, r.eps_c_over_eps_D[-1])
+        ax.plot(t, e, color=colours.get(name), label=f"{name} lumped")
     for name, (t, e) in (coupled or {}).items():
         ax.plot(t, e, "--", color=colours.get(name), label=f"{name} coupled")
-    ax.set_xlim(0, max(3.5, t_max * 1.05))
+    ax.set_xlim(0, t_max)
     ax.set_ylim(0, 1.05)
     ax.set_xlabel(r"$\bar t = t v_0/H$")
     ax.set_ylabel(r"$\varepsilon_c/\varepsilon_D$")
