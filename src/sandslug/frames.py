@@ -1,0 +1,117 @@
+"""Snapshots (Fig. 12b-style PNG) and ParaView files (VTU through meshio, with .pvd time indices).
+
+``DIR/frames/discs_KKKK.vtu``: discs as points with ``radius`` and ``velocity``;
+``DIR/frames/mesh_KKKK.vtu``: the deformed mesh with its cell data (stress, plastic strain …) and
+node velocities; ``DIR/frames/discs.pvd`` / ``mesh.pvd`` list them with their times, so ParaView
+opens each as one time series. ``DIR/frames/frame_KKKK.png`` is the picture.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .io import atomic_path, write_text
+from .result import Frame
+
+
+def _write_vtu(path: Path, points: np.ndarray, cells, point_data: dict, cell_data: dict) -> None:
+    import meshio
+
+    pts = np.zeros((len(points), 3))
+    pts[:, :2] = points
+    mesh = meshio.Mesh(pts, cells, point_data=point_data, cell_data=cell_data)
+    with atomic_path(path, suffix=".vtu") as tmp:
+        meshio.write(tmp, mesh, file_format="vtu")
+
+
+def _pvd(path: Path, entries: list[tuple[float, str]]) -> None:
+    rows = "\n".join(f'    <DataSet timestep="{t:.9e}" part="0" file="{f}"/>' for t, f in entries)
+    write_text(path, '<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n'
+               f"  <Collection>\n{rows}\n  </Collection>\n</VTKFile>\n")
+
+
+class FrameWriter:
+    """A ``frame_sink`` for :func:`sandslug.driver.drive`: writes each frame as it comes."""
+
+    def __init__(self, out: str | Path, time_unit: float, png: bool = True):
+        self.dir = Path(out) / "frames"
+        self.dir.mkdir(parents=True, exist_ok=True)
+        self.time_unit = time_unit
+        self.png = png
+        self.discs: list[tuple[float, str]] = []
+        self.mesh: list[tuple[float, str]] = []
+        self.files: list[Path] = []
+
+    def __call__(self, fr: Frame, k: int) -> None:
+        if fr.disc_x is not None and len(fr.disc_x):
+            name = f"discs_{k:04d}.vtu"
+            vel = np.zeros((len(fr.disc_x), 3))
+            vel[:, :2] = fr.disc_v
+            _write_vtu(self.dir / name, fr.disc_x, [("vertex", np.arange(len(fr.disc_x))[:, None])],
+                       {"radius": np.asarray(fr.disc_r, float), "velocity": vel}, {})
+            self.discs.append((fr.t, name))
+            _pvd(self.dir / "discs.pvd", self.discs)
+            self.files.append(self.dir / name)
+        if fr.nodes is not None:
+            name = f"mesh_{k:04d}.vtu"
+            pdata = {}
+            if fr.node_v is not None:
+                nv = np.zeros((len(fr.nodes), 3))
+                nv[:, :2] = fr.node_v
+                pdata["velocity"] = nv
+            cdata = {k2: [np.asarray(v)] for k2, v in fr.cell_data.items()}
+            _write_vtu(self.dir / name, fr.nodes, [("triangle", np.asarray(fr.triangles))],
+                       pdata, cdata)
+            self.mesh.append((fr.t, name))
+            _pvd(self.dir / "mesh.pvd", self.mesh)
+            self.files.append(self.dir / name)
+        if self.png:
+            p = self.dir / f"frame_{k:04d}.png"
+            snapshot_png(fr, p, self.time_unit)
+            self.files.append(p)
+
+
+def snapshot_png(fr: Frame, path: Path, time_unit: float, field: str | None = None) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.collections import EllipseCollection
+
+    from .io import savefig
+
+    fig, ax = plt.subplots(figsize=(4.0, 6.0))
+    if fr.nodes is not None:
+        tri = np.asarray(fr.triangles)
+        key = field or next((k for k in ("eps_p_22", "eps_p", "sigma_22") if k in fr.cell_data), None)
+        if key is not None:
+            c = np.asarray(fr.cell_data[key], float)
+            tp = ax.tripcolor(fr.nodes[:, 0] * 1e3, fr.nodes[:, 1] * 1e3, tri, facecolors=c,
+                              cmap="viridis", edgecolors="none")
+            fig.colorbar(tp, ax=ax, shrink=0.6, label=key)
+        else:
+            ax.triplot(fr.nodes[:, 0] * 1e3, fr.nodes[:, 1] * 1e3, tri, lw=0.1, color="0.5")
+    if fr.disc_x is not None and len(fr.disc_x):
+        d = 2e3 * np.asarray(fr.disc_r, float)
+        speed = np.hypot(fr.disc_v[:, 0], fr.disc_v[:, 1])
+        ec = EllipseCollection(d, d, np.zeros_like(d), units="xy", offsets=fr.disc_x * 1e3,
+                               offset_transform=ax.transData, array=speed, cmap="magma_r")
+        ax.add_collection(ec)
+        fig.colorbar(ec, ax=ax, shrink=0.6, label="disc speed (m/s)")
+        ax.autoscale_view()
+    ax.set_aspect("equal")
+    ax.set_xlabel("x₁ (mm)")
+    ax.set_ylabel("x₂ (mm)")
+    ax.set_title(f"t̄ = {fr.t / time_unit:.3f}", fontsize=10)
+    savefig(fig, path, dpi=110)
+    plt.close(fig)
+
+
+def write_frames(out: str | Path, spec, frames: list[Frame]) -> list[Path]:
+    """Write frames collected in memory (engines that do not stream them)."""
+    w = FrameWriter(out, spec.sand.time_unit)
+    for k, fr in enumerate(frames):
+        w(fr, k)
+    return w.files
