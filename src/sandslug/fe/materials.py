@@ -10,7 +10,8 @@ col   name     meaning
 2     NU       Poisson's ratio (ν or ν_c)
 3     KIND     0: linear elastic, 1: foam (decoupled orthotropic over-stress plasticity)
 4     Y        strength Y_i = σ_c of every component (Eq. 3.9, "isotropic plastic response")
-5     EPS_D    nominal densification strain ε_D of the transverse (x_2) component
+5     EPS_D    densification threshold of the transverse plastic strain, as a logarithmic
+               strain: −ln(1 − ε_D) for the paper's nominal ε_D (the kernel integrates D dt)
 6     H_T      plastic hardening modulus beyond ε_D, dY_2/d(−ε^p_2) (see :func:`foam`)
 7     ETA      viscosity η (Pa s) of the over-stress law (3.9)
 ===== ======== =========================================================================
@@ -56,6 +57,12 @@ def foam(
     compressive plastic strain ε_D. The paper gives the hardening as a *tangent modulus* E_t
     (paper-notes C10: default 0.1 E_c); we read it as the slope of the uniaxial-stress curve, so
     the plastic hardening modulus is H_t = E_c E_t / (E_c − E_t) (then E_c H_t/(E_c + H_t) = E_t).
+
+    Strain measure: the kernel's strains are integrals of the rate of deformation D (logarithmic
+    in uniaxial strain). ε_D is the paper's *nominal* densification strain (the lumped model's
+    Δc/c of fully crushed foam, Eqs 2.3, 2.5), so the threshold stored is −ln(1 − ε_D): the foam
+    densifies when it is crushed to (1 − ε_D) of its thickness. H_t is per unit logarithmic
+    plastic strain.
     """
     _check(density, modulus, poisson)
     if not (sigma_c >= 0 and math.isfinite(sigma_c)):
@@ -67,7 +74,7 @@ def foam(
     if not (eta >= 0 and math.isfinite(eta)):
         raise SandslugError(f"eta = {eta!r} must be >= 0", "core_viscosity")
     H = modulus * E_t / (modulus - E_t)
-    return Material(name, (density, modulus, poisson, FOAM, sigma_c, eps_D, H, eta))
+    return Material(name, (density, modulus, poisson, FOAM, sigma_c, -math.log(1.0 - eps_D), H, eta))
 
 
 def _check(rho, E_, nu):

@@ -48,7 +48,16 @@ A_J_LAT = 9  # impulse of the lateral walls, x_1
 A_STEPS = 10
 A_BAD = 11  # index of an inverted element (−1: none)
 A_J_EXT1 = 12  # applied external impulse, x_1
-N_ACC = 16
+# the energy balance at the start time t_n of the last step of a call (see `energies`):
+A_KE_N = 13  # ½ v^{n−1/2}·M v^{n+1/2}: the kinetic energy at t_n of the leapfrog's conserved energy
+A_EEL_N = 14  # elastic energy of σ^n on x^n
+A_T_WEXT = 15  # ½ dt v^{n+1/2}·f_ext^n: the part of the last step's work that belongs after t_n
+A_T_WDRV = 16
+A_T_WINT = 17
+A_T_DCON = 18
+A_L_DPL = 19  # dissipation of the last step (it happens after t_n)
+A_L_DVI = 20
+N_ACC = 24
 
 
 @nb.njit(cache=True, inline="always")
@@ -111,6 +120,12 @@ def _advance(x, v, m, f_int, f_ext, tri, mat, mtab, area0, sig, epsp,
         wdrv = 0.0
         wint = 0.0
         dcon = 0.0
+        last = step == nsteps - 1
+        ke = 0.0
+        twe = 0.0
+        twd = 0.0
+        twi = 0.0
+        tdc = 0.0
         for i in range(nn):
             mi = m[i]
             v0x = v[i, 0]
@@ -133,16 +148,22 @@ def _advance(x, v, m, f_int, f_ext, tri, mat, mtab, area0, sig, epsp,
                     J = mi * (vnew - vy)
                     jf += J
                     dcon -= J * 0.5 * (vnew + v0y)
+                    tdc -= J * 0.5 * vnew
                     vy = vnew
             if drive[i] != 0:
                 J = mi * (v_drive - vy)
                 jd += J
                 wdrv += J * 0.5 * (v_drive + v0y)
+                twd += J * 0.5 * v_drive
                 vy = v_drive
             mvx = 0.5 * (vx + v0x)
             mvy = 0.5 * (vy + v0y)
             wext += dt * (f_ext[i, 0] * mvx + f_ext[i, 1] * mvy)
             wint += dt * (f_int[i, 0] * mvx + f_int[i, 1] * mvy)
+            if last:
+                ke += 0.5 * mi * (vx * v0x + vy * v0y)
+                twe += half * (f_ext[i, 0] * vx + f_ext[i, 1] * vy)
+                twi += half * (f_int[i, 0] * vx + f_int[i, 1] * vy)
             v[i, 0] = vx
             v[i, 1] = vy
             x[i, 0] += dt * vx
@@ -158,6 +179,13 @@ def _advance(x, v, m, f_int, f_ext, tri, mat, mtab, area0, sig, epsp,
         acc[A_W_DRIVE] += wdrv
         acc[A_W_INT] += wint
         acc[A_D_CONTACT] += dcon
+        if last:
+            acc[A_KE_N] = ke
+            acc[A_T_WEXT] = twe
+            acc[A_T_WDRV] = twd
+            acc[A_T_WINT] = twi
+            acc[A_T_DCON] = tdc
+        eel = 0.0
         # ---- elements: one fused loop -------------------------------------------------------
         dpl = 0.0
         dvi = 0.0
@@ -220,6 +248,16 @@ def _advance(x, v, m, f_int, f_ext, tri, mat, mtab, area0, sig, epsp,
             k = mat[e]
             lam = lam_m[k]
             mu = mu_m[k]
+            if last:
+                # elastic energy of σ^n on x^n (for the balance at t_n)
+                an = 0.5 * ((x2 - dt * v2x - x1 + dt * v1x) * (y3 - dt * v3y - y1 + dt * v1y)
+                            - (x3 - dt * v3x - x1 + dt * v1x) * (y2 - dt * v2y - y1 + dt * v1y))
+                Ek = mtab[k, 1]
+                nuk = mtab[k, 2]
+                w = (s11 * s11 + s22 * s22 + s33 * s33
+                     - 2.0 * nuk * (s11 * s22 + s22 * s33 + s11 * s33)) / Ek
+                w += 2.0 * (1.0 + nuk) * s12 * s12 / Ek
+                eel += 0.5 * w * an
             tr = d11 + d22
             # elastic predictor (Eq. 3.10 with ε̇^p = 0), plane strain dε_33 = 0
             t11 = r11 + lam * tr + 2.0 * mu * d11
@@ -292,6 +330,10 @@ def _advance(x, v, m, f_int, f_ext, tri, mat, mtab, area0, sig, epsp,
             f_int[n3, 1] += 0.5 * (t12 * b3 + t22 * c3)
         acc[A_D_PLASTIC] += dpl
         acc[A_D_VISCOUS] += dvi
+        if last:
+            acc[A_EEL_N] = eel
+            acc[A_L_DPL] = dpl
+            acc[A_L_DVI] = dvi
         acc[A_STEPS] += 1.0
     # a NaN anywhere reaches the positions within a step or two; check them once per call
     for i in range(nn):
@@ -485,7 +527,7 @@ def stable_dt(mesh: Mesh, materials, x: np.ndarray | None = None, area0: np.ndar
     if compressed:
         foam_rows = mtab[mtab[:, M.KIND] == M.FOAM]
         if len(foam_rows):
-            fs = min(0.95, float(foam_rows[:, M.EPS_D].max()) + 0.05)
+            fs = min(0.95, 1.0 - math.exp(-float(foam_rows[:, M.EPS_D].max())) + 0.05)
     return float(_critical_dt(np.ascontiguousarray(xx), mesh.tri, mesh.mat, mtab, a0, fs))
 
 
@@ -543,14 +585,28 @@ def momentum(state: FEState) -> np.ndarray:
     return (state.m[:, None] * state.v).sum(axis=0)
 
 
-def energies(model: FEModel, state: FEState) -> dict:
+def energies(model: FEModel, state: FEState, dt: float | None = None) -> dict:
+    """The energy balance at t_n, the start of the last step taken (t_n = t − dt).
+
+    Kinetic ½ v^{n−1/2}·M v^{n+1/2} and elastic ½ Σ A σ:L:σ of σ^n are the leapfrog's conserved
+    energy (exact for a linear elastic mesh); the works are trapezoidal sums of Δu·(f_k + f_{k+1})/2
+    up to t_n, the dissipations those of the steps before t_n. Then
+    kinetic + elastic + plastic + viscous + contact_loss = external_work (+ the error of the
+    nonlinear terms). Before the first step everything is 0.
+    """
     a = state.acc
+    if state.n_steps == 0:
+        z = dict.fromkeys(("kinetic", "elastic", "plastic", "viscous", "contact_loss",
+                           "external_work", "internal_work"), 0.0)
+        z["t"] = state.t
+        return z
     return {
-        "kinetic": kinetic_energy(state),
-        "elastic": elastic_energy(model, state),
-        "plastic": float(a[A_D_PLASTIC]),
-        "viscous": float(a[A_D_VISCOUS]),
-        "contact_loss": float(a[A_D_CONTACT]),
-        "external_work": float(a[A_W_EXT] + a[A_W_DRIVE]),
-        "internal_work": float(a[A_W_INT]),
+        "t": state.t - (dt if dt is not None else 0.0),
+        "kinetic": float(a[A_KE_N]),
+        "elastic": float(a[A_EEL_N]),
+        "plastic": float(a[A_D_PLASTIC] - a[A_L_DPL]),
+        "viscous": float(a[A_D_VISCOUS] - a[A_L_DVI]),
+        "contact_loss": float(a[A_D_CONTACT] - a[A_T_DCON]),
+        "external_work": float(a[A_W_EXT] - a[A_T_WEXT] + a[A_W_DRIVE] - a[A_T_WDRV]),
+        "internal_work": float(a[A_W_INT] - a[A_T_WINT]),
     }
