@@ -148,6 +148,7 @@ def run_rigid_target(spec: Spec, progress: Progress = None, frames: int | None =
     cols = {k: [] for k in (
         "t", "p_f_inst", "I_t", "kinetic_energy", "rotational_energy", "elastic_energy",
         "momentum_x", "momentum_y", "J_target_x", "J_target_y", "J_left_x", "J_right_x",
+        "J_lateral_y",
         "n_target_contacts", "n_pair_contacts", "momentum_error")}
     frames_out: list[Frame] = []
     scale = np.abs(P0).max() or 1.0
@@ -173,6 +174,7 @@ def run_rigid_target(spec: Spec, progress: Progress = None, frames: int | None =
         cols["J_target_y"].append(s.J[TARGET, 1])
         cols["J_left_x"].append(s.J[LEFT, 0])
         cols["J_right_x"].append(s.J[RIGHT, 0])
+        cols["J_lateral_y"].append(s.J[LEFT, 1] + s.J[RIGHT, 1])  # friction of the side walls
         cols["n_target_contacts"].append(s.n_target_contacts)
         cols["n_pair_contacts"].append(s.n_pair_contacts)
         cols["momentum_error"].append(err)
