@@ -1,0 +1,184 @@
+"""FE engine: mesh, patch test, objectivity, time-step limit, blow-up, refinement, API."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from sandslug.errors import BlowUpError, SandslugError
+from sandslug.fe import materials as M
+from sandslug.fe import solver as S
+from sandslug.fe.mesh import Layer, structured_mesh
+from sandslug.fe.pulse import build_model, run_pulse, run_pulse_model
+from sandslug.fe.supports import make_supports
+from sandslug.spec import load_preset, with_overrides
+
+STEEL = M.elastic(8000.0, 210e9, 0.3)
+
+
+def test_mesh_layers_conform_and_sets_are_ordered():
+    spec = load_preset("plate-pulse")
+    spec = with_overrides(spec, {"target": {"lateral_size": 1e-3}})
+    model = build_model(spec)
+    mesh = model.mesh
+    nx = mesh.n_columns
+    assert nx == 10
+    assert mesh.n_elements == 4 * nx * (40 + 5)
+    assert np.all(mesh.element_areas() > 0)
+    # face h/5 = 0.2 mm (paper-notes C5), core c/40
+    ys = np.unique(np.round(mesh.x[mesh.left_nodes, 1], 12))
+    dy = np.diff(ys)
+    d = spec.target.plate(spec.sand)
+    assert np.allclose(dy[:40], d.c / 40) and np.allclose(dy[40:], 1e-3 / 5)
+    # conforming interface: the interface row is shared by core and face elements
+    itf = set(mesh.interfaces[0].tolist())
+    core_nodes = set(mesh.tri[mesh.mat == 1].ravel().tolist())
+    face_nodes = set(mesh.tri[mesh.mat == 0].ravel().tolist())
+    assert itf == core_nodes & face_nodes
+    # top segments ordered left to right and tiling [0, W]
+    seg = mesh.top_segments
+    xl, xr = mesh.x[seg[:, 0], 0], mesh.x[seg[:, 1], 0]
+    assert np.all(xr > xl) and np.allclose(xl[1:], xr[:-1])
+    assert xl[0] == 0 and xr[-1] == pytest.approx(mesh.width)
+    assert np.allclose(mesh.x[mesh.bottom_nodes, 1], 0) and np.allclose(mesh.x[seg, 1], mesh.height)
+    # lumped mass = total mass
+    st = S.init_state(model)
+    total = d.rho_c * d.c * mesh.width + 8000.0 * 1e-3 * mesh.width
+    assert st.m.sum() == pytest.approx(total, rel=1e-12)
+
+
+def _perturbed_mesh(seed=1):
+    mesh = structured_mesh(3e-3, [Layer(1e-3, 1, 0), Layer(1e-3, 1, 0)], 1e-3)
+    rng = np.random.default_rng(seed)
+    interior = np.ones(mesh.n_nodes, bool)
+    interior[np.concatenate([mesh.left_nodes, mesh.right_nodes, mesh.bottom_nodes, mesh.top_nodes])] = False
+    mesh.x[interior] += rng.uniform(-2e-4, 2e-4, size=(interior.sum(), 2))
+    assert np.all(mesh.element_areas() > 0)
+    return mesh, interior
+
+
+def test_patch_test_uniform_stress_and_homogeneous_deformation():
+    mesh, interior = _perturbed_mesh()
+    sup = make_supports(mesh, "attached", lateral=False)
+    sup.bottom[:] = 0  # no supports at all
+    model = S.FEModel(mesh, [STEEL], sup)
+    st = S.init_state(model)
+    # (1) a uniform stress gives no force on interior nodes; boundary forces are the tractions
+    st.sig[:] = [3e8, -1e8, 5e7, 2e8]
+    f = S.internal_forces(model, st)
+    assert np.abs(f[interior]).max() < 1e-9 * 3e8 * 1e-3
+    assert np.allclose(f.sum(axis=0), 0, atol=1e-6)
+    top = f[mesh.top_nodes].sum(axis=0)
+    assert np.allclose(top, [2e8 * 3e-3, -1e8 * 3e-3], rtol=1e-10)  # -(sigma . n) W on n = +x2
+    # (2) a linear velocity field gives every element the same stress
+    st = S.init_state(model)
+    Lg = np.array([[1.0, 0.3], [-0.2, -0.5]])
+    st.v[:] = st.x @ Lg.T
+    dt = 1e-9
+    S.step(model, st, dt)
+    assert np.allclose(st.sig, st.sig[0], rtol=1e-9, atol=1e-9 * np.abs(st.sig).max())
+    Lm = Lg @ np.linalg.inv(np.eye(2) + 0.5 * dt * Lg)  # gradient on the mid-step configuration
+    D = 0.5 * (Lm + Lm.T) * dt
+    E, nu = 210e9, 0.3
+    lam, mu = E * nu / ((1 + nu) * (1 - 2 * nu)), E / (2 * (1 + nu))
+    assert st.sig[0, 0] == pytest.approx(lam * np.trace(D) + 2 * mu * D[0, 0], rel=1e-6)
+    assert st.sig[0, 2] == pytest.approx(lam * np.trace(D), rel=1e-6)
+    assert st.sig[0, 3] == pytest.approx(2 * mu * D[0, 1], rel=1e-6)
+
+
+@pytest.mark.parametrize("material", ["steel", "foam"])
+def test_rigid_rotation_by_90_degrees_keeps_the_stress_invariants(material):
+    mat = STEEL if material == "steel" else M.foam(771.0, 20e9, 0.25, 5e8, 0.8, 2e9, 400.0)
+    mesh = structured_mesh(1e-3, [Layer(1e-3, 1, 0)], 1e-3)
+    sup = make_supports(mesh, "attached", lateral=False)
+    sup.bottom[:] = 0
+    model = S.FEModel(mesh, [mat], sup)
+    st = S.init_state(model)
+    s0 = np.array([2e8, -1e8, 3e7, 6e7])  # below the foam's Y = 5e8
+    st.sig[:] = s0
+    st.m[:] = 1e30  # the nodes follow the prescribed motion exactly
+    X = mesh.x.copy()
+    n = 400
+    dt = 1e-9
+    for k in range(n):
+        th = 0.5 * math.pi * (k + 1) / n
+        R = np.array([[math.cos(th), -math.sin(th)], [math.sin(th), math.cos(th)]])
+        target = X @ R.T
+        st.v[:] = (target - st.x) / dt
+        S.step(model, st, dt)
+    assert np.allclose(st.x, X @ np.array([[0, -1], [1, 0]]).T, atol=1e-15)
+    for s in st.sig:
+        tr0, tr = s0[0] + s0[1], s[0] + s[1]
+        det0, det = s0[0] * s0[1] - s0[3] ** 2, s[0] * s[1] - s[3] ** 2
+        assert tr == pytest.approx(tr0, rel=1e-9, abs=1e-6 * 2e8)
+        assert det == pytest.approx(det0, rel=1e-9)
+        assert s[2] == pytest.approx(s0[2], rel=1e-12)
+        # rotated by 90°: sigma_11 <-> sigma_22, sigma_12 -> -sigma_12
+        assert np.allclose(s[[0, 1, 3]], [s0[1], s0[0], -s0[3]], rtol=1e-9, atol=1e-6 * 2e8)
+    assert np.all(st.epsp == 0)
+
+
+def test_stable_dt_is_reported_and_a_larger_run_dt_is_a_user_error():
+    spec = load_preset("block-pulse")
+    model = build_model(spec)
+    lim = S.stable_dt(model.mesh, model.mtab)
+    # h_min / c_p: the smallest altitude of the quarter triangles is half the element size
+    cp = M.p_wave_speed(model.mtab[0])
+    h = min(0.1e-3, spec.target.block_thickness(spec.sand) / 40)
+    assert lim == pytest.approx(0.5 * h / cp, rel=1e-6)
+    bad = with_overrides(spec, {"run": {"dt": 2 * lim}})
+    with pytest.raises(SandslugError, match="stability limit"):
+        run_pulse(bad)
+    # foam: the limit allows for the crushed core (thinner, denser elements)
+    p = build_model(load_preset("plate-pulse"))
+    assert S.stable_dt(p.mesh, p.mtab, compressed=True) < S.stable_dt(p.mesh, p.mtab, compressed=False)
+
+
+def test_a_step_above_the_limit_blows_up_with_a_located_error():
+    spec = load_preset("block-pulse")
+    spec = with_overrides(spec, {"target": {"lateral_size": spec.sand.width}})
+    model = build_model(spec)
+    st = S.init_state(model)
+    lim = S.stable_dt(model.mesh, model.mtab)
+    from sandslug.fe.pulse import pressure_weights
+
+    f = spec.sand.p0 * pressure_weights(model.mesh)
+    with pytest.raises(BlowUpError, match=r"t = "):
+        for _ in range(200):
+            S.step(model, st, 3.0 * lim, f, 50)
+
+
+def test_external_forces_api_matches_pulse_runner():
+    # the coupling's path (step with f_ext each step) reproduces the pulse runner's history
+    s = load_preset("block-pulse")
+    spec = with_overrides(s, {"target": {"lateral_size": s.sand.width}, "run": {"sample_every": 1}})
+    model = build_model(spec)
+    r = run_pulse_model(spec, model, t_end=2e-6)
+    from sandslug.fe.pulse import pressure_weights, resolve_dt
+
+    dt, _ = resolve_dt(spec, model)
+    st = S.init_state(model)
+    f = spec.sand.p0 * pressure_weights(model.mesh)
+    S.internal_forces(model, st)
+    for _ in range(r.info["n_steps"]):
+        S.step(model, st, dt, f)
+    assert st.acc[S.A_J_FOUND] / model.mesh.width == pytest.approx(r.history["I_t"][-1], rel=1e-12)
+
+
+def test_lateral_refinement_does_not_move_eps_c_p_t_I_t():
+    base = load_preset("plate-pulse")
+    out = {}
+    for ls in (0.2e-3, 0.1e-3):
+        spec = with_overrides(base, {"sand": {"width": 2e-3},
+                                     "target": {"lateral_size": ls}, "run": {"sample_every": 50}})
+        model = build_model(spec)
+        r = run_pulse_model(spec, model, t_end=65e-6)
+        h = r.history
+        I0 = spec.sand.I0
+        out[ls] = (h["eps_c"].max(), h["I_t"][-1] / I0, h["p_t"].max() / spec.sand.p0)
+    a, b = out[0.2e-3], out[0.1e-3]
+    assert a[0] > 0.1
+    for x, y in zip(a, b):
+        assert abs(x - y) <= 0.01 * abs(y), out

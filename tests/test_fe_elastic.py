@@ -1,0 +1,107 @@
+"""FE engine, elastic block: wave speed, reflection, transmitted impulse (paper §3.3, Fig. 11)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from sandslug.fe.cases import block_spec, c_p, run_block, tau_bar
+
+
+def _crossing(t, y, level):
+    i = int(np.argmax(y >= level))
+    assert y[i] >= level, "level never reached"
+    return t[i - 1] + (level - y[i - 1]) / (y[i] - y[i - 1]) * (t[i] - t[i - 1])
+
+
+def test_uniaxial_wave_arrival_and_doubling_at_attached_support():
+    # c_b = 0.4 H = 4 mm, the paper's c_b/40 layers; a step load p_0 (the pulse lasts 19 µs)
+    spec, model, r = run_block(0.4, "attached", t_end=4e-6)
+    h, dt = r.history, r.info["dt"]
+    p0 = spec.sand.p0
+    cb = spec.target.block_thickness(spec.sand)
+    ta = cb / c_p()
+    # p_t is the mean over each step: centre it; the front's mid-point (p_t = p_0 = half of 2 p_0)
+    t_arr = _crossing(h["t"] - 0.5 * dt, h["p_t"], p0)
+    assert abs(t_arr / ta - 1.0) < 0.02, (t_arr, ta)
+    assert h["p_t"][h["t"] < 0.8 * ta].max() < 0.05 * p0  # nothing before the wave
+    # doubling of the stress on reflection, until the reflected wave's release returns (3 c_b/c_p)
+    w = (h["t"] > 1.2 * ta) & (h["t"] < 2.8 * ta)
+    assert abs(h["p_t"][w].mean() / (2.0 * p0) - 1.0) < 0.02
+    assert r.info["momentum_balance_error"] < 1e-10
+
+
+def test_unattached_short_pulse_transmits_two_I0():
+    # c_b/H = 50: tau_bar = 0.2 << 1: the block bounces off, I_t -> 2 I_0 (paper §3.3)
+    spec = block_spec(50, "unattached")
+    assert tau_bar(spec) < 0.25
+    cb = spec.target.block_thickness(spec.sand)
+    tau = spec.sand.eps_s * spec.sand.height / spec.sand.velocity
+    spec, model, r = run_block(50, "unattached", t_end=tau + 6 * cb / c_p(), sample_every=10)
+    h, I0 = r.history, spec.sand.I0
+    assert abs(h["I_t"][-1] / I0 - 2.0) < 0.05 * 2.0
+    assert h["P_s"][-1] / I0 == pytest.approx(1.0 - h["I_t"][-1] / I0, abs=1e-9)  # leaves upward
+    assert h["p_t"].min() >= -1e-6 * spec.sand.p0  # compression only
+    assert r.info["energy_balance_error"] < 0.01
+    assert r.info["momentum_balance_error"] < 1e-10
+
+
+def test_unattached_long_pulse_transmits_I0():
+    # c_b/H = 0.1: tau_bar = 100 >> 10: the block is a rigid body, I_t -> I_0
+    spec = block_spec(0.1, "unattached")
+    assert tau_bar(spec) > 50
+    tau = spec.sand.eps_s * spec.sand.height / spec.sand.velocity
+    spec, model, r = run_block(0.1, "unattached", t_end=1.5 * tau, sample_every=10)
+    h, I0 = r.history, spec.sand.I0
+    assert abs(h["I_t"][-1] / I0 - 1.0) < 0.02
+    assert r.info["energy_balance_error"] < 0.01
+
+
+def test_attached_time_average_of_I_t_is_I0():
+    # c_b/H = 5 (tau_bar = 2): after the pulse I_t oscillates; its average over 10 periods is I_0
+    spec = block_spec(5, "attached")
+    cb = spec.target.block_thickness(spec.sand)
+    tau = spec.sand.eps_s * spec.sand.height / spec.sand.velocity
+    T = 4 * cb / c_p()  # fundamental period of a fixed-free bar
+    spec, model, r = run_block(5, "attached", t_end=tau + 12 * T, sample_every=10)
+    h, I0 = r.history, spec.sand.I0
+    w = (h["t"] > tau + T) & (h["t"] <= tau + 11 * T)
+    assert abs(h["I_t"][w].mean() / I0 - 1.0) < 0.02
+    assert h["I_t"][w].max() / I0 > 1.3  # it does oscillate (attached: tension is transmitted)
+    assert h["p_t"].min() < 0.0
+    assert r.info["energy_balance_error"] < 0.01
+
+
+def test_unattached_block_lands_bounces_and_leaves():
+    # a free elastic block falling at v onto the foundation: it lands (after the gap), stays in
+    # contact for 2 c_b/c_p, and leaves at +v: I_t = 2 M v; the attached-support test's
+    # kinematic contact dissipates only the landing nodes' kinetic energy
+    from sandslug.fe import solver as S
+
+    spec = block_spec(0.4, "unattached", layers=40)
+    from sandslug.fe.pulse import build_model
+
+    model = build_model(spec)
+    st = S.init_state(model)
+    v, gap = 2.0, 1e-6
+    st.x[:, 1] += gap
+    st.v[:, 1] = -v
+    cb = spec.target.block_thickness(spec.sand)
+    dt = 0.5 * S.stable_dt(model.mesh, model.mtab)
+    Mtot = st.m.sum()
+    t_land = gap / v
+    T = 2 * cb / c_p()
+    ts, J = [], []
+    n = int((t_land + 2.5 * T) / dt / 400)
+    for _ in range(400):
+        S.step(model, st, dt, None, n)
+        ts.append(st.t)
+        J.append(st.acc[S.A_J_FOUND])
+    ts, J = np.asarray(ts), np.asarray(J)
+    assert J[ts < 0.95 * t_land].max() == 0.0  # no force before landing
+    assert J[-1] == pytest.approx(2 * Mtot * v, rel=0.02)
+    t_end_contact = ts[np.argmax(J >= 0.999 * J[-1])]
+    assert abs((t_end_contact - t_land) / T - 1.0) < 0.05
+    assert S.momentum(st)[1] == pytest.approx(Mtot * v, rel=0.03)  # leaves at +v (P = J − M v)

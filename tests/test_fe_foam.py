@@ -1,0 +1,125 @@
+"""FE engine, foam core (Eqs 3.7–3.12): plastic shock (Eqs 2.3, 2.5), densification, energy."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from sandslug.fe import materials as M
+from sandslug.fe import solver as S
+from sandslug.fe.cases import foam_column
+from sandslug.fe.mesh import Layer, structured_mesh
+from sandslug.fe.pulse import build_model, run_pulse_model
+from sandslug.fe.supports import make_supports
+from sandslug.spec import load_preset, with_overrides
+
+
+def _front(model, state, c, eps_D):
+    """Lagrangian depth (from the top) where the transverse plastic strain is half densified."""
+    X2 = model.mesh.x[model.mesh.tri].mean(axis=1)[:, 1]
+    order = np.argsort(-X2)
+    e = -state.epsp[order, 1] / (-math.log(1.0 - eps_D))
+    Xs = X2[order]
+    j = int(np.argmax(e < 0.5))
+    if j == 0:
+        return 0.0
+    x = Xs[j - 1] + (0.5 - e[j - 1]) / (e[j] - e[j - 1]) * (Xs[j] - Xs[j - 1])
+    return c - x
+
+
+def test_plastic_shock_speed_and_stress_behind_it():
+    # a core struck at v: Lagrangian shock speed v/eps_D (Eq. 2.5) and the stress behind it
+    # sigma_c + rho_c v^2/eps_D (Eq. 2.3); eta from the paper's shock width l = c/10 (Eq. 3.12)
+    c, rho, v, sc, eD, W = 10e-3, 771.0, 100.0, 5e6, 0.8, 1e-3
+    model = foam_column(c=c, rho_c=rho, sigma_c=sc, eps_D=eD, v=v, width=W)
+    st = S.init_state(model)
+    dt = 0.5 * S.stable_dt(model.mesh, model.mtab)
+    T = 0.7 * c * eD / v
+    nchunk = 100
+    ts, ss, Fs = [], [], []
+    for _ in range(nchunk):
+        J0, t0 = st.acc[S.A_J_DRIVE], st.t
+        S.step(model, st, dt, None, int(T / dt / nchunk))
+        Fs.append(-(st.acc[S.A_J_DRIVE] - J0) / (st.t - t0) / W)
+        ts.append(st.t)
+        ss.append(_front(model, st, c, eD))
+    ts, ss, Fs = map(np.asarray, (ts, ss, Fs))
+    w = (ss > 0.2 * c) & (ss < 0.6 * c)
+    assert w.sum() > 20
+    U = np.polyfit(ts[w], ss[w], 1)[0]
+    assert abs(U / (v / eD) - 1.0) < 0.05, U
+    sig_behind = sc + rho * v**2 / eD
+    assert abs(Fs[w].mean() / sig_behind - 1.0) < 0.05, Fs[w].mean()
+    # behind the front the foam is crushed to eps_D (nominal)
+    A = model.mesh.element_areas(st.x) / st.area0
+    X2 = model.mesh.x[model.mesh.tri].mean(axis=1)[:, 1]
+    behind = (X2 > 0.7 * c) & (X2 < 0.9 * c)
+    assert abs((1 - A[behind]).mean() - eD) < 0.02
+    en = S.energies(model, st, dt)
+    bal = en["kinetic"] + en["elastic"] + en["plastic"] + en["viscous"]
+    assert abs(bal / en["external_work"] - 1.0) < 0.01
+    assert en["viscous"] > 0 and en["plastic"] > 0
+
+
+def _uniaxial_crush(E_t, v=0.5, sc=40e6, eta=1.0, strain=0.83):
+    foam = M.foam(771.0, 20e9, 0.25, sc, 0.8, E_t, eta)
+    mesh = structured_mesh(1e-3, [Layer(1e-3, 1, 0)], 1e-3)
+    model = S.FEModel(mesh, [foam], make_supports(mesh, "attached", drive_top=-v))
+    st = S.init_state(model)
+    dt = 0.5 * S.stable_dt(mesh, model.mtab)
+    nchunk = 2000
+    n = int(strain * 1e-3 / v / dt / nchunk)
+    eps, sig = [], []
+    for _ in range(nchunk):
+        S.step(model, st, dt, None, n)
+        hgt = st.x[mesh.top_nodes, 1].mean()
+        eps.append(1.0 - hgt / 1e-3)
+        sig.append(-st.sig[:, 1].mean())
+    return model, np.asarray(eps), np.asarray(sig)
+
+
+def test_foam_crushes_at_sigma_c_then_densified_core_stiffens_with_E_t():
+    sc, E_t = 40e6, 2e9
+    model, eps, sig = _uniaxial_crush(E_t, sc=sc)
+    plateau = (eps > 0.05) & (eps < 0.75)
+    assert np.all(np.abs(sig[plateau] / sc - 1.0) < 0.03)  # Y_2 = sigma_c up to eps_D
+    # beyond eps_D (nominal): d sigma_22 / d(ln strain) = C H/(C + H), H = E_c E_t/(E_c - E_t)
+    Ec, nu = 20e9, 0.25
+    C = Ec * (1 - nu) / ((1 + nu) * (1 - 2 * nu))
+    H = Ec * E_t / (Ec - E_t)
+    w = (sig > 1.2 * sc) & (sig < 2.8 * sc)  # before the lateral components reach Y (3 sigma_c)
+    assert w.sum() > 10
+    assert eps[w].min() > 0.8
+    slope = np.polyfit(-np.log(1.0 - eps[w]), sig[w], 1)[0]
+    assert abs(slope / (C * H / (C + H)) - 1.0) < 0.05, slope
+    # and the hardening is what stiffens it: without E_t it stays at sigma_c
+    _, eps0, sig0 = _uniaxial_crush(0.0, sc=sc)
+    assert np.all(np.abs(sig0[(eps0 > 0.05)] / sc - 1.0) < 0.03)
+
+
+def test_overstress_update_is_stable_when_eta_over_E_is_far_below_dt():
+    # eta/E_c = 5e-14 s << dt: backward Euler gives the rate-independent return (no blow-up)
+    model, eps, sig = _uniaxial_crush(2e9, eta=1e-3, strain=0.5)
+    assert np.all(np.isfinite(sig))
+    assert np.all(np.abs(sig[eps > 0.05] / 40e6 - 1.0) < 0.03)
+
+
+@pytest.mark.parametrize("attachment", ["attached", "unattached"])
+def test_buffer_plate_pulse_energy_and_momentum_balance(attachment):
+    # G-III dimensions, quasi-1D: energy (kinetic + elastic + plastic + viscous [+ contact]) vs
+    # external work within 1 %, momentum to round-off at every sample
+    s = load_preset("plate-pulse")
+    spec = with_overrides(s, {"target": {"attachment": attachment, "lateral_size": s.sand.width},
+                              "run": {"sample_every": 20}})
+    model = build_model(spec)
+    r = run_pulse_model(spec, model, t_end=70e-6)
+    h = r.history
+    assert r.info["energy_balance_error"] < 0.01
+    assert r.info["momentum_balance_error"] < 1e-10
+    assert h["plastic"][-1] > 0.3 * h["external_work"][-1]
+    assert h["viscous"][-1] > 0
+    # G-III crushes a part of the core (regime III) and transmits about I_0
+    assert 0.1 < h["eps_c"].max() < 0.6
+    assert abs(h["I_t"][-1] / spec.sand.I0 - 1.0) < 0.1
