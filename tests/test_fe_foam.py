@@ -123,3 +123,30 @@ def test_buffer_plate_pulse_energy_and_momentum_balance(attachment):
     # G-III crushes a part of the core (regime III) and transmits about I_0
     assert 0.1 < h["eps_c"].max() < 0.6
     assert abs(h["I_t"][-1] / spec.sand.I0 - 1.0) < 0.1
+
+
+def test_buffer_plate_matches_the_lumped_equations_under_the_same_pulse():
+    # G-III under p_0 for eps_s H/v_0: the lumped equations of motion (Eqs 2.1, 2.3, 2.5 with the
+    # pulse as the load), (m_f + rho_c s_f) dv/dt = p(t) - sigma_c - rho_c v^2/eps_D, ds_f/dt = v/eps_D,
+    # give eps_c^max = s_f eps_D / c. With a thin shock (l = c/40, 80 core layers) the FE agrees.
+    from scipy.integrate import solve_ivp
+
+    s = load_preset("plate-pulse")
+    d = s.target.plate(s.sand)
+    p0, tau = s.sand.p0, s.sand.eps_s * s.sand.height / s.sand.velocity
+
+    def rhs(t, y):
+        p = p0 if t < tau else 0.0
+        return [(p - d.sigma_c - d.rho_c * y[0] ** 2 / d.eps_D) / (d.m_f + d.rho_c * y[1]), y[0] / d.eps_D]
+
+    stop = lambda t, y: y[0] if t > tau else 1.0  # noqa: E731
+    stop.terminal, stop.direction = True, -1
+    ode = solve_ivp(rhs, [0, 1e-3], [0.0, 0.0], events=stop, max_step=1e-8, rtol=1e-10)
+    eps_lumped = ode.y[1, -1] * d.eps_D / d.c
+    assert ode.t[-1] == pytest.approx(s.sand.I0 / d.sigma_c, rel=1e-4)  # paper-notes §2
+
+    eta = d.rho_c * s.sand.velocity * (d.c / 40) / d.eps_D
+    spec = with_overrides(s, {"target": {"lateral_size": s.sand.width, "core_layers": 80,
+                                         "core_viscosity": eta}, "run": {"sample_every": 20}})
+    r = run_pulse_model(spec, build_model(spec), t_end=70e-6)
+    assert abs(r.history["eps_c"].max() / eps_lumped - 1.0) < 0.05, (r.history["eps_c"].max(), eps_lumped)
