@@ -42,27 +42,29 @@ def damping_factor(e: float) -> float:
     return 2.0 * le / math.sqrt(math.pi**2 + le**2)
 
 
-@njit(cache=True, inline="always")
-def _plane(i, nx, ny, gap, x, v, w, r, m, xs_old, kn, ks, beta, mu, dt):
-    """Disc i against a static plane with normal (nx, ny) into the disc at distance ``gap``.
+@njit(cache=True)
+def _plane(nx, ny, gap, vx, vy, wi, ri, mi, xs_old, kn, ks, beta, mu, dt):
+    """A disc (velocity (vx, vy), spin wi, radius ri, mass mi) against a static plane with unit
+    normal (nx, ny) into the disc, its centre at distance ``gap`` from the plane.
 
-    Returns (fx, fy, torque, new tangential displacement, in_contact) on the disc.
+    Returns (fx, fy, torque, new tangential displacement, in_contact) on the disc. Scalars only:
+    passing arrays into a helper costs reference counting in every call.
     """
-    delta = r[i] - gap
+    delta = ri - gap
     if delta <= 0.0:
         return 0.0, 0.0, 0.0, 0.0, False
     tx = -ny
     ty = nx
-    ddelta = -(v[i, 0] * nx + v[i, 1] * ny)
-    vt = v[i, 0] * tx + v[i, 1] * ty - w[i] * r[i]
-    fn = kn * delta + beta * math.sqrt(kn * m[i]) * ddelta  # Eq. (3.1), m_eff = m_p
+    ddelta = -(vx * nx + vy * ny)
+    vt = vx * tx + vy * ty - wi * ri
+    fn = kn * delta + beta * math.sqrt(kn * mi) * ddelta  # Eq. (3.1), m_eff = m_p
     xs = xs_old + vt * dt
     ft = -ks * xs
     cap = mu * abs(fn)
     if abs(ft) > cap:  # Eq. (3.2): slip, rescale the spring
         ft = cap if ft > 0.0 else -cap
         xs = -ft / ks if ks > 0.0 else 0.0
-    return fn * nx + ft * tx, fn * ny + ft * ty, -r[i] * ft, xs, True
+    return fn * nx + ft * tx, fn * ny + ft * ty, -ri * ft, xs, True
 
 
 @njit(cache=True)
@@ -134,8 +136,13 @@ def wall_forces(x, v, w, r, m, xiw, kn, ks, beta, mu, has_target, target_y, late
     ntarget = 0
     n = x.shape[0]
     for i in range(n):
+        vx = v[i, 0]
+        vy = v[i, 1]
+        wi = w[i]
+        ri = r[i]
+        mi = m[i]
         if has_target:
-            fx, fy, t, xs, c = _plane(i, 0.0, 1.0, x[i, 1] - target_y, x, v, w, r, m,
+            fx, fy, t, xs, c = _plane(0.0, 1.0, x[i, 1] - target_y, vx, vy, wi, ri, mi,
                                       xiw[i, TARGET], kn, ks, beta, mu, dt)
             xiw[i, TARGET] = xs
             if c:
@@ -146,7 +153,7 @@ def wall_forces(x, v, w, r, m, xiw, kn, ks, beta, mu, has_target, target_y, late
                 fwall[TARGET, 0] -= fx
                 fwall[TARGET, 1] -= fy
         if lateral == LATERAL_WALLS:
-            fx, fy, t, xs, c = _plane(i, 1.0, 0.0, x[i, 0], x, v, w, r, m,
+            fx, fy, t, xs, c = _plane(1.0, 0.0, x[i, 0], vx, vy, wi, ri, mi,
                                       xiw[i, LEFT], kn, ks, beta, mu, dt)
             xiw[i, LEFT] = xs
             if c:
@@ -155,7 +162,7 @@ def wall_forces(x, v, w, r, m, xiw, kn, ks, beta, mu, has_target, target_y, late
                 tq[i] += t
                 fwall[LEFT, 0] -= fx
                 fwall[LEFT, 1] -= fy
-            fx, fy, t, xs, c = _plane(i, -1.0, 0.0, width - x[i, 0], x, v, w, r, m,
+            fx, fy, t, xs, c = _plane(-1.0, 0.0, width - x[i, 0], vx, vy, wi, ri, mi,
                                       xiw[i, RIGHT], kn, ks, beta, mu, dt)
             xiw[i, RIGHT] = xs
             if c:
@@ -165,7 +172,7 @@ def wall_forces(x, v, w, r, m, xiw, kn, ks, beta, mu, has_target, target_y, late
                 fwall[RIGHT, 0] -= fx
                 fwall[RIGHT, 1] -= fy
         if has_top:
-            fx, fy, t, xs, c = _plane(i, 0.0, -1.0, top_y - x[i, 1], x, v, w, r, m,
+            fx, fy, t, xs, c = _plane(0.0, -1.0, top_y - x[i, 1], vx, vy, wi, ri, mi,
                                       xiw[i, TOP], kn, ks, beta, mu, dt)
             xiw[i, TOP] = xs
             if c:
