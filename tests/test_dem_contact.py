@@ -57,8 +57,9 @@ def test_restitution_converges_and_default_dt_is_reported():
     e10 = effective_restitution(md, M, te / 10)
     e100 = effective_restitution(md, M, te / 100)
     assert abs(e10[0] - 0.7) < 0.01
-    assert e10[1] < 0.69 and e10[2] > 0.72  # the time-step error of C13 is real at t_e/10 ...
-    assert e100[2] - e100[1] < 0.2 * (e10[2] - e10[1])  # ... and first order in dt
+    assert e10[1] > 0.65 and e10[2] < 0.76  # the scatter of C13 stays bounded at t_e/10 ...
+    assert e100[2] - e100[1] <= 0.2 * (e10[2] - e10[1])  # ... and shrinks (first order) with dt
+    assert abs(e100[0] - 0.7) < abs(e10[0] - 0.7) + 1e-12
 
 
 def test_elastic_collision_no_damping():

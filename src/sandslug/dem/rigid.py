@@ -142,7 +142,7 @@ def run_rigid_target(spec: Spec, progress: Progress = None, frames: int | None =
     n_frames = spec.run.frames if frames is None else frames
     frame_every = max(1, n_total // n_frames) if n_frames else 0
     P0 = s.momentum().copy()
-    I0_discs = -P0[1] / W
+    I0_discs = float(-P0[1] / W)
     t_load = sand.eps_s * H / v0
 
     cols = {k: [] for k in (

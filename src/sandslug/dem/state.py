@@ -13,7 +13,7 @@ from ..spec import SandSpec, collision_time
 from .contact import (LATERAL_OPEN, LATERAL_PERIODIC, LATERAL_WALLS, N_WALLS, contact_energy,
                       damping_factor)
 from .integrate import compute_forces, drift, half_kick, run_steps, wrap_periodic
-from .neighbours import build_pairs
+from .neighbours import build_pairs, displacement_halfdiag
 
 _LATERAL = {"walls": LATERAL_WALLS, "periodic": LATERAL_PERIODIC, "open": LATERAL_OPEN}
 
@@ -125,7 +125,7 @@ class DemSystem:
         self.pj = np.empty(0, np.int64)
         self.xi = np.empty(0, np.float64)
         self.rebuild()
-        self._forces()
+        self._forces(dt=0.0)  # forces of the initial state; springs not advanced
 
     # ------------------------------------------------------------------ kernels' arguments
     def _margs(self):
@@ -143,11 +143,12 @@ class DemSystem:
         self.x_ref = self.x.copy()
         self.n_rebuilds += 1
 
-    def _forces(self) -> None:
+    def _forces(self, dt: Optional[float] = None) -> None:
         kn, ks, beta, mu, mu_w, ht, ty, lat, wd, top = self._margs()
         self.n_pair_contacts, self.n_target_contacts = compute_forces(
             self.x, self.v, self.w, self.r, self.m, self.pi, self.pj, self.xi, self.xiw,
-            kn, ks, beta, mu, mu_w, ht, ty, lat, wd, top, self.dt, self.f, self.tq, self.fwall)
+            kn, ks, beta, mu, mu_w, ht, ty, lat, wd, top, float(self.dt if dt is None else dt),
+            self.f, self.tq, self.fwall)
 
     # ------------------------------------------------------------------ fused stepping
     def advance(self, nsteps: int) -> None:
@@ -170,8 +171,6 @@ class DemSystem:
         half_kick(self.v, self.w, self.f, self.tq, self.m, self.inertia, self.dt, self.J,
                   self.fwall)
         drift(self.x, self.v, self.dt)
-        from .neighbours import displacement_halfdiag
-
         if displacement_halfdiag(self.x, self.x_ref) > 0.5 * self.skin:
             self.rebuild()
 
