@@ -150,3 +150,41 @@ def test_buffer_plate_matches_the_lumped_equations_under_the_same_pulse():
                                          "core_viscosity": eta}, "run": {"sample_every": 20}})
     r = run_pulse_model(spec, build_model(spec), t_end=70e-6)
     assert abs(r.history["eps_c"].max() / eps_lumped - 1.0) < 0.05, (r.history["eps_c"].max(), eps_lumped)
+
+
+@pytest.mark.parametrize("name, lo, hi", [("G-II", 1.0, 1.1), ("G-III", 0.3, 0.6), ("G-IV", 0.0, 0.02)])
+def test_reference_plates_under_the_pulse_crush_as_their_regimes_say(name, lo, hi):
+    # paper-notes §3: G-II fully densifies (slap), G-III crushes part of the core, G-IV stays elastic
+    s = load_preset(name)
+    spec = with_overrides(s, {"target": {"lateral_size": s.sand.width},
+                              "run": {"load": "pulse", "sample_every": 50}})
+    r = run_pulse_model(spec, build_model(spec))
+    eps = r.history["eps_c"].max() / spec.target.eps_D
+    assert lo <= eps <= hi, eps
+    assert r.info["energy_balance_error"] < 0.01
+
+
+def test_run_pulse_reports_progress_frames_and_info():
+    from sandslug.fe.pulse import run_pulse
+
+    s = load_preset("plate-pulse")
+    spec = with_overrides(s, {"target": {"lateral_size": s.sand.width},
+                              "run": {"frames": 3, "t_end_bar": 1.0}})
+    calls = []
+    r = run_pulse(spec, progress=lambda t, te: calls.append((t, te)))
+    assert calls and calls[-1][0] == pytest.approx(calls[-1][1], abs=r.info["dt"])
+    assert all(b[0] >= a[0] for a, b in zip(calls, calls[1:]))
+    assert len(r.frames) == 3 and r.frames[0].t == 0.0
+    assert r.frames[-1].t == pytest.approx(s.sand.time_unit, abs=r.info["dt"])
+    fr = r.frames[-1]
+    assert fr.nodes.shape == (r.info["n_nodes"], 2) and fr.triangles.shape == (r.info["n_elements"], 3)
+    for k in ("t", "p_f", "p_t", "I_t", "eps_c", "kinetic", "elastic", "plastic", "viscous",
+              "external_work", "P_s"):
+        assert len(r.history[k]) == len(r.history["t"])
+    for k in ("n_particles", "n_elements", "n_steps", "dt", "dt_fe_stable",
+              "momentum_balance_error", "energy_balance_error"):
+        assert k in r.info
+    assert r.info["n_particles"] == 0 and r.info["dt"] <= r.info["dt_fe_stable"]
+    # p_f is the applied pulse: p_0 until tau, then 0; its integral is I_0
+    h = r.history
+    assert h["I_f"][-1] == pytest.approx(s.sand.I0, rel=1e-12)
