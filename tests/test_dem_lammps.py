@@ -22,6 +22,7 @@ def _read_atoms(path):
 def test_export_matches_slug_and_contact_law(tmp_path):
     spec = with_overrides(load_preset("rigid"), {"sand": {"width": 3e-3, "seed": 4}})
     info = export_lammps(spec, tmp_path)
+    assert [p.name for p in info] == ["in.sandslug", "data.sandslug"]  # iterable of files
     slug = make_slug(spec.sand)
     atoms, vel = _read_atoms(info["data"])
     assert atoms.shape == (slug.n, 7) and vel.shape == (slug.n, 7)

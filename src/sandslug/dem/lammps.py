@@ -31,6 +31,20 @@ from .packing import make_slug
 from .rigid import T_END_BAR_DEFAULT, default_dt
 
 
+class LammpsExport(list):
+    """The files written (a list: input script, data file) with the exported parameters:
+    ``export["dt"]``, ``export["n_steps"]``, ``export["input"]`` … (string keys)."""
+
+    def __init__(self, files, info: dict):
+        super().__init__(files)
+        self.info = info
+
+    def __getitem__(self, key):
+        if isinstance(key, str):
+            return self.info[key]
+        return super().__getitem__(key)
+
+
 def lammps_parameters(spec: Spec, wall_friction: Optional[float] = None) -> dict:
     """The numbers that go into the LAMMPS input (SI, per metre of depth)."""
     sand = spec.sand
@@ -52,9 +66,10 @@ def lammps_parameters(spec: Spec, wall_friction: Optional[float] = None) -> dict
 
 
 def export_lammps(spec: Spec, out_dir: str | Path, wall_friction: Optional[float] = None,
-                  thermo_every: Optional[int] = None) -> dict:
-    """Write ``in.sandslug`` and ``data.sandslug`` into ``out_dir``; return their paths and the
-    parameters. Run with ``lmp -in in.sandslug`` (serial: one MPI rank, OMP_NUM_THREADS=1)."""
+                  thermo_every: Optional[int] = None) -> LammpsExport:
+    """Write ``in.sandslug`` and ``data.sandslug`` into ``out_dir``; return their paths (a list)
+    carrying the parameters (string keys). Run with ``lmp -in in.sandslug`` in ``out_dir``
+    (serial: one MPI rank, OMP_NUM_THREADS=1)."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     sand = spec.sand
@@ -124,5 +139,5 @@ run             {p['n_steps']}
 """
     write_text(out / "data.sandslug", data)
     write_text(out / "in.sandslug", script)
-    return dict(input=out / "in.sandslug", data=out / "data.sandslug", n_particles=slug.n,
-                **p)
+    files = [out / "in.sandslug", out / "data.sandslug"]
+    return LammpsExport(files, dict(input=files[0], data=files[1], n_particles=slug.n, **p))
