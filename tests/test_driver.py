@@ -20,8 +20,9 @@ class Oscillator:
         self.v = np.array([0.0])
         self.blow_at, self.kill_at = blow_at, kill_at
 
-    def advance(self, n):
-        for _ in range(n):
+    def advance(self, n_max, t_stop):
+        n = min(n_max, int(np.ceil((t_stop - self.t) / self.dt - 1e-9)))
+        for _ in range(max(n, 0)):
             self.v -= 0.5 * self.dt * self.x
             self.x += self.dt * self.v
             self.v -= 0.5 * self.dt * self.x
@@ -58,34 +59,34 @@ class Oscillator:
 
 
 def test_samples_on_a_fixed_schedule_and_physics():
-    r = drive(Oscillator(), t_end=2 * np.pi, sample_every=100)
+    r = drive(Oscillator(), t_end=2 * np.pi, sample_dt=0.1)
     t = r.history["t"]
     assert t[0] == 0 and np.allclose(np.diff(t)[:-1], 0.1)
     assert np.allclose(r.history["x"], np.cos(t), atol=1e-6)
 
 
 def test_checkpoint_resume_is_bit_for_bit(tmp_path):
-    ref = drive(Oscillator(), t_end=3.0, sample_every=70)
+    ref = drive(Oscillator(), t_end=3.0, sample_dt=0.07)
     with pytest.raises(Interrupted):
-        drive(Oscillator(kill_at=1234), t_end=3.0, sample_every=70, checkpoint_dir=tmp_path,
+        drive(Oscillator(kill_at=1234), t_end=3.0, sample_dt=0.07, checkpoint_dir=tmp_path,
               checkpoint_every=500)
     st, hist, meta = resume_state(tmp_path / CHECKPOINT)
     assert meta["n_steps"] >= 1234
     o = Oscillator()
     o.restore(st)
-    res = drive(o, t_end=3.0, sample_every=70, history=hist)
+    res = drive(o, t_end=3.0, sample_dt=0.07, history=hist)
     for k in ref.history:
         assert np.array_equal(ref.history[k], res.history[k]), k
 
 
 def test_blow_up_keeps_history():
     with pytest.raises(BlowUpError) as ei:
-        drive(Oscillator(blow_at=450), t_end=1.0, sample_every=100)
+        drive(Oscillator(blow_at=450), t_end=1.0, sample_dt=0.1)
     assert len(ei.value.history["t"]) == 5  # samples at steps 0, 100, …, 400
 
 
 def test_frames_evenly_spaced():
     got = []
-    drive(Oscillator(), t_end=1.0, sample_every=100, n_frames=5,
+    drive(Oscillator(), t_end=1.0, sample_dt=0.1, n_frames=5,
           frame_sink=lambda fr, k: got.append((k, round(fr.t, 6))))
     assert got == [(0, 0.0), (1, 0.25), (2, 0.5), (3, 0.75), (4, 1.0)]

@@ -27,6 +27,7 @@ except ImportError:  # pragma: no cover
     _ABORT = (click.exceptions.Abort,)
     _NO_ARGS = ()
 
+from .driver import Interrupted
 from .errors import BlowUpError, SandslugError, SpecError
 
 app = typer.Typer(
@@ -174,27 +175,57 @@ def progress_bar(label: str):
         yield cb
 
 
-def simulate_to(out: Path, sp, overwrite: bool = False, quiet: bool = False) -> dict:
-    """Run a spec and write its outputs; return the summary."""
-    from .io import prepare_output_dir, write_text
+def _lumped_for(sp):
+    if sp.target.kind != "plate":
+        return None
+    from .lumped import solve
+
+    g = sp.target.plate(sp.sand).groups()
+    return solve(g.sigma_bar, g.H_bar, psi=g.psi, m_bar=g.m_bar, rho_bar=g.rho_bar,
+                 eps_D=g.eps_D, rho_max=g.rho_max)
+
+
+def simulate_to(out: Path, sp, overwrite: bool = False, quiet: bool = False,
+                resume: dict | None = None) -> dict:
+    """Run a spec and write its outputs into ``out``; return the summary.
+
+    A blow-up writes the history up to it (and a summary saying what happened) before the error
+    propagates; an interruption leaves the checkpoint for ``sandslug resume``.
+    """
+    from .io import prepare_output_dir, write_json, write_text
     from .outputs import write_run
+    from .result import SimResult
     from .run import run
 
-    out = prepare_output_dir(out, overwrite, kind="simulate")
-    write_text(out / "spec.json", json.dumps(sp.model_dump(exclude_none=True), indent=2) + "\n")
-    lumped_res = None
-    if sp.target.kind == "plate":
-        from .lumped import solve
+    if resume is None:
+        out = prepare_output_dir(out, overwrite, kind="simulate")
+        write_text(out / "spec.json", json.dumps(sp.model_dump(exclude_none=True), indent=2) + "\n")
+    lumped_res = _lumped_for(sp)
+    sink = None
+    if sp.run.frames:
+        from .frames import FrameWriter
 
-        g = sp.target.plate(sp.sand).groups()
-        lumped_res = solve(g.sigma_bar, g.H_bar, psi=g.psi, m_bar=g.m_bar, rho_bar=g.rho_bar,
-                           eps_D=g.eps_D, rho_max=g.rho_max)
+        sink = FrameWriter(out, sp.sand.time_unit)
+        if resume is not None:  # keep the frames written before the interruption in the index
+            sink.restore_index()
     t0 = time.perf_counter()
-    if quiet:
-        result = run(sp)
-    else:
-        with progress_bar(sp.name) as cb:
-            result = run(sp, progress=cb)
+    try:
+        if quiet:
+            result = run(sp, out=out, frame_sink=sink, resume=resume)
+        else:
+            with progress_bar(sp.name) as cb:
+                result = run(sp, progress=cb, out=out, frame_sink=sink, resume=resume)
+    except BlowUpError as err:
+        hist = getattr(err, "history", None)
+        if hist and len(hist.get("t", [])) > 1:
+            import numpy as np
+
+            partial = SimResult({k: np.asarray(v, float) for k, v in hist.items()},
+                                {"status": "blew up", "error": str(err)})
+            write_run(out, sp, partial, time.perf_counter() - t0, lumped=lumped_res)
+        else:
+            write_json(out / "summary.json", {"status": "blew up", "error": str(err)})
+        raise
     wall = time.perf_counter() - t0
     summary = write_run(out, sp, result, wall, lumped=lumped_res)
     if result.frames:
@@ -216,9 +247,13 @@ def simulate(
     cb_over_H: Optional[float] = typer.Option(None, "--cb-over-H", help="block thickness c_b/H"),
     frames: Optional[int] = typer.Option(None, "--frames", help="number of snapshots"),
     sets: List[str] = typer.Option([], "--set", help="override: section.key=value (repeatable)"),
+    checkpoint_every: Optional[int] = typer.Option(None, "--checkpoint-every",
+                                                   help="steps between checkpoints"),
     overwrite: bool = OverwriteOpt,
 ):
     """Run a scenario: history.csv/.nc, summary.json and plots in --out."""
+    if checkpoint_every is not None:
+        sets = list(sets) + [f"run.checkpoint_every={checkpoint_every}"]
     sp = build_spec(spec_file, preset, attachment, t_end_bar, cb_over_H, frames, sets)
     s = simulate_to(out, sp, overwrite)
     keys = ("I_t_max_over_I0", "I_t_avg_over_I0", "I_t_final_over_I0", "eps_c_max_over_eps_D",
@@ -249,6 +284,28 @@ def export_lammps(
     out = prepare_output_dir(out, overwrite, kind="export-lammps")
     files = _export(sp, out)
     typer.echo("wrote " + ", ".join(str(f) for f in (files or [out])))
+
+
+@app.command()
+def resume(run_dir: Path = typer.Argument(..., metavar="DIR", help="A run folder with checkpoints.")):
+    """Continue an interrupted run from DIR/checkpoints/ to the same result."""
+    from .driver import CHECKPOINT, resume_state
+    from .spec import spec_from_dict
+
+    ck = run_dir / "checkpoints" / CHECKPOINT
+    spec_path = run_dir / "spec.json"
+    if not spec_path.exists():
+        raise SandslugError(f"{str(run_dir)!r} is not a sandslug run folder (no spec.json)", "DIR")
+    if not ck.exists():
+        raise SandslugError(f"{str(run_dir)!r} has no checkpoint ({ck}); run simulate with "
+                            "--checkpoint-every STEPS to make one", "DIR")
+    sp = spec_from_dict(json.loads(spec_path.read_text()), source=str(spec_path))
+    if not (sp.target.kind in ("block", "plate") and sp.run.load == "sand"):
+        raise SandslugError("resume continues coupled sand runs only", "DIR")
+    state, history, meta = resume_state(ck)
+    s = simulate_to(run_dir, sp, resume={"state": state, "history": history, "meta": meta})
+    typer.echo(f"resumed from step {meta['n_steps']}; I_t_avg_over_I0={s['I_t_avg_over_I0']:.4g}")
+    typer.echo(f"wrote {run_dir}")
 
 
 @app.command()
@@ -285,6 +342,9 @@ def main(argv: Optional[list] = None) -> None:
         msg = " ".join(e.format_message().split())
         print(f"error: {msg}", file=sys.stderr)
         sys.exit(2)
+    except Interrupted as e:
+        print(f"error: {e}; continue with: sandslug resume DIR", file=sys.stderr)
+        sys.exit(e.exit_code)
     except (*_ABORT, KeyboardInterrupt):
         print("error: interrupted", file=sys.stderr)
         sys.exit(130)

@@ -3,8 +3,8 @@
 An engine exposes a :class:`Stepper` — plain arrays advanced by compiled kernels — and
 :func:`drive` does everything around it, outside the kernels:
 
-* history samples every ``sample_every`` steps counted from step 0 (so a resumed run samples at
-  exactly the same steps as an uninterrupted one);
+* history samples at fixed times k Δt_s (the first step boundary at or after each), so a resumed
+  run samples at exactly the same steps as an uninterrupted one;
 * a checkpoint (``DIR/checkpoints/checkpoint.npz``: the stepper's state arrays and the history so
   far, written atomically) every ``checkpoint_every`` steps, and on SIGINT / SIGTERM, after which
   :class:`Interrupted` is raised; :func:`resume_state` reads it back;
@@ -34,7 +34,7 @@ class Stepper(Protocol):
     n_steps: int
     dt: float
 
-    def advance(self, n: int) -> None: ...  # n explicit steps, no I/O
+    def advance(self, n_max: int, t_stop: float) -> None: ...  # steps until n_max or t >= t_stop
 
     def sample(self) -> dict: ...  # one history row, SI
 
@@ -102,21 +102,24 @@ def resume_state(path: Path) -> tuple[dict, dict, dict]:
     return st, hi, meta
 
 
-def drive(stepper: Stepper, t_end: float, sample_every: int, progress: Progress = None,
+def drive(stepper: Stepper, t_end: float, sample_dt: float, progress: Progress = None,
           checkpoint_dir: Path | None = None, checkpoint_every: int | None = None,
           n_frames: int = 0, history: dict | None = None, frames_done: int = 0,
           frame_sink=None) -> SimResult:
     """Advance ``stepper`` to ``t_end`` (or until it is finished); see the module docstring.
 
-    ``frame_sink(frame, k)`` receives the k-th of ``n_frames`` snapshots as it is taken (so a
-    long run's frames are on disk before it ends); without it they are returned in the result.
+    Samples are taken at the first step boundary at or after each t_k = k ``sample_dt`` (a
+    stepper may change its dt during the run); ``checkpoint_every`` counts steps.
+    ``frame_sink(frame, k)`` receives the k-th of ``n_frames`` snapshots (evenly spaced in time)
+    as it is taken, so a long run's frames are on disk before it ends; without it they are
+    returned in the result.
     """
-    n_total = int(np.ceil(t_end / stepper.dt - 1e-9))
     hist: dict = {k: list(v) for k, v in (history or {}).items()}
     frames: list[Frame] = []
-    frame_steps = ([int(round(k * n_total / max(n_frames - 1, 1))) for k in range(n_frames)]
-                   if n_frames else [])
+    frame_times = ([k * t_end / max(n_frames - 1, 1) for k in range(n_frames)] if n_frames else [])
     ckpt = Path(checkpoint_dir) / CHECKPOINT if checkpoint_dir is not None else None
+    eps_t = 1e-9 * sample_dt
+    n_samples = int(np.ceil(t_end / sample_dt - 1e-9))
 
     def record():
         row = stepper.sample()
@@ -134,34 +137,34 @@ def drive(stepper: Stepper, t_end: float, sample_every: int, progress: Progress 
 
     if stepper.n_steps == 0 and not hist:
         record()
-    if frame_steps and frames_done == 0 and stepper.n_steps == 0:
+    k_sample = len(hist.get("t", [0.0]))  # index of the next sample time
+    while frames_done < len(frame_times) and frame_times[frames_done] <= stepper.t + eps_t:
         take_frame()
     stopped_early = False
     with _signals() as flag:
-        while stepper.n_steps < n_total:
-            # the next stop: a sample, a checkpoint, a frame or the end
-            nxt = min(n_total, (stepper.n_steps // sample_every + 1) * sample_every)
-            if checkpoint_every:
-                nxt = min(nxt, (stepper.n_steps // checkpoint_every + 1) * checkpoint_every)
-            if frames_done < len(frame_steps):
-                nxt = min(nxt, max(frame_steps[frames_done], stepper.n_steps + 1))
-            stepper.advance(nxt - stepper.n_steps)
-            n = stepper.n_steps
-            if n % sample_every == 0 or n == n_total:
+        while k_sample <= n_samples:
+            t_next = min(k_sample * sample_dt, t_end)
+            if frames_done < len(frame_times):
+                t_next = min(t_next, frame_times[frames_done])
+            n_max = (checkpoint_every - stepper.n_steps % checkpoint_every
+                     if checkpoint_every else 1 << 62)
+            stepper.advance(n_max, t_next - eps_t)
+            if stepper.t >= min(k_sample * sample_dt, t_end) - eps_t:
                 try:
                     stepper.check()
                 except BlowUpError as err:
                     err.history = hist
                     raise
                 record()
+                k_sample += 1
                 if stepper.finished():
-                    stopped_early = n < n_total
-                    if frames_done < len(frame_steps):
+                    stopped_early = k_sample <= n_samples
+                    while frames_done < len(frame_times):
                         take_frame()
                     break
-            if frames_done < len(frame_steps) and n >= frame_steps[frames_done]:
+            while frames_done < len(frame_times) and stepper.t >= frame_times[frames_done] - eps_t:
                 take_frame()
-            if ckpt is not None and checkpoint_every and n % checkpoint_every == 0:
+            if ckpt is not None and checkpoint_every and stepper.n_steps % checkpoint_every == 0:
                 write_checkpoint(ckpt, stepper, hist, frames_done)
             if progress is not None:
                 progress(stepper.t, t_end)

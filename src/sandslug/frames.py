@@ -44,6 +44,16 @@ class FrameWriter:
         self.mesh: list[tuple[float, str]] = []
         self.files: list[Path] = []
 
+    def restore_index(self) -> None:
+        """Re-read discs.pvd / mesh.pvd (a resumed run appends to them)."""
+        import re
+
+        for name, lst in (("discs.pvd", self.discs), ("mesh.pvd", self.mesh)):
+            p = self.dir / name
+            if p.exists():
+                lst[:] = [(float(t), f) for t, f in
+                          re.findall(r'timestep="([^"]+)" part="0" file="([^"]+)"', p.read_text())]
+
     def __call__(self, fr: Frame, k: int) -> None:
         if fr.disc_x is not None and len(fr.disc_x):
             name = f"discs_{k:04d}.vtu"

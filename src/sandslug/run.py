@@ -11,7 +11,11 @@ from .result import Progress, SimResult
 from .spec import Spec
 
 
-def run(spec: Spec, progress: Progress = None) -> SimResult:
+def run(spec: Spec, progress: Progress = None, out=None, frame_sink=None,
+        resume: dict | None = None) -> SimResult:
+    """Run ``spec``. ``out``: the run's folder (coupled runs keep their checkpoints there);
+    ``frame_sink(frame, k)``: receives snapshots as they are taken; ``resume``: a checkpoint
+    (``{"state", "history", "meta"}``) to continue from (coupled runs)."""
     kind, load = spec.target.kind, spec.run.load
     if load == "pulse":
         if kind == "rigid":
@@ -24,10 +28,6 @@ def run(spec: Spec, progress: Progress = None) -> SimResult:
         from .dem.rigid import run_rigid_target
 
         return run_rigid_target(spec, progress=progress)
-    try:
-        from .coupled import run_coupled  # noqa: F401
-    except ImportError:
-        raise SpecError(f"coupled sand-on-{kind} simulations are not available in this version; "
-                        "valid now: [target].kind = 'rigid', or [run].load = 'pulse'",
-                        "kind") from None
-    return run_coupled(spec, progress=progress)
+    from .coupled import run_coupled
+
+    return run_coupled(spec, progress=progress, out=out, frame_sink=frame_sink, resume=resume)

@@ -58,7 +58,11 @@ class SandSpec(_Section):
     stiffness_ratio: float = 2.0 / 7.0  # K_s / K_n
     seed: int = 0
     lateral: Literal["walls", "periodic"] = "walls"
-    wall_friction: Optional[float] = None  # μ against the target and walls; None: `friction`
+    wall_friction: Optional[float] = None  # μ against the target face / plate; None: `friction`
+    # μ against the lateral walls x_1 = 0, W. They stand for the sand around the column (paper
+    # §2: "the sand at the periphery constrains the lateral flow"), i.e. symmetry planes: no
+    # friction by default. With μ = 0.7 there they take ≈ 5 % of I_0 from a W = 10 mm slug.
+    lateral_friction: float = 0.0
 
     @field_validator("height", "width", "diameter", "density", "velocity", "stiffness",
                      "collision_time", "stiffness_ratio")
@@ -80,7 +84,7 @@ class SandSpec(_Section):
             raise ValueError(f"must lie in (0, 1], got {v!r}")
         return v
 
-    @field_validator("friction", "wall_friction")
+    @field_validator("friction", "wall_friction", "lateral_friction")
     @classmethod
     def _mu(cls, v):
         if v is not None and (not math.isfinite(v) or v < 0.0):

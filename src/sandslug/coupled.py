@@ -1,0 +1,333 @@
+"""The coupled discrete-particle / finite-element simulation (paper §3.1, 3.3–3.5).
+
+The discs of :mod:`sandslug.dem` strike the FE structure of :mod:`sandslug.fe` (an elastic block or
+a buffer plate resting on, or bonded to, the rigid foundation at x_2 = 0); the slug's front touches
+the structure's top surface at t = 0. One explicit step for both, dt = min(dt_fraction t_e,
+fe_safety × FE stability limit) (or ``run.dt``, refused above the FE limit):
+
+1. discs: half kick and drift (velocity Verlet), v^{n+½}, x^{n+1};
+2. structure: central difference with the contact forces f_ext^n, v^{n+½}, x^{n+1}, f_int^{n+1};
+3. forces at n+1: disc–disc and disc–wall, then disc–surface (:mod:`sandslug.coupling`) from the
+   half-step velocities of both (consistent: both schemes have v^{n+½} there), which also gives
+   f_ext^{n+1} on the surface nodes, equal and opposite;
+4. discs: second half kick.
+
+Momentum bookkeeping (the master check, ``momentum_balance_error``): discs + structure + the
+impulse received by the foundation and the side walls equals the slug's initial momentum. The
+structure's momentum at t_n is Σ m v^{n−½} + ½ dt Σ f_ext^n (its velocities live at half steps).
+
+When the sand has left the structure for good (no disc touches it, every disc is above it and
+moving away faster than any surface node), the discs no longer affect the structure: they are
+frozen (their momentum is kept in the balance) and the structure goes on alone at its own stable
+step. An unattached structure that has lifted off the foundation and moves away from it, with
+the sand gone, has nothing more to do: the run stops early.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .coupling import surface_forces
+from .dem.packing import make_slug
+from .dem.rigid import default_dt
+from .dem.state import ContactModel, DemSystem
+from .errors import BlowUpError, SandslugError
+from .fe import materials as M
+from .fe import solver as S
+from .fe.pulse import build_model, core_compression
+from .result import Frame, Progress, SimResult
+from .spec import Spec
+
+DEFAULT_SAMPLES = 2000
+DETACH_CHECK_EVERY = 100  # steps between checks of the detachment criterion
+
+# the DemSystem attributes that continue a run bit for bit
+_DEM_ARRAYS = ("x", "v", "w", "f", "tq", "J", "fwall", "xiw", "pi", "pj", "xi", "x_ref")
+_FE_ARRAYS = ("x", "v", "f_int", "sig", "epsp", "acc")
+
+
+def transit_time(model: S.FEModel) -> float:
+    """Time for a P wave to cross the structure's thickness (sum over its layers)."""
+    return sum(ly.thickness / M.p_wave_speed(model.mtab[ly.material]) for ly in model.mesh.layers)
+
+
+def default_t_end(spec: Spec, model: S.FEModel) -> float:
+    """Long enough for the loading, the core's crush, the sand's rebound, then ≥ 10 periods of
+    the structure's fundamental oscillation (4 transits, fixed–free) for I_t^avg."""
+    sand = spec.sand
+    tu = sand.time_unit
+    t_load = 2.0 * sand.eps_s * tu
+    if spec.target.kind == "plate":
+        from .lumped import solve
+
+        g = spec.target.plate(sand).groups()
+        r = solve(g.sigma_bar, g.H_bar, psi=g.psi, m_bar=g.m_bar, rho_bar=g.rho_bar,
+                  eps_D=g.eps_D, rho_max=g.rho_max)
+        t_load = max(t_load, 1.3 * max(r.t_bar_end, r.t_bar_sand_densified) * tu)
+    return t_load + 12.0 * 4.0 * transit_time(model)
+
+
+class CoupledStepper:
+    """Discs + FE structure, advanced together (see the module docstring)."""
+
+    def __init__(self, spec: Spec):
+        if spec.target.kind not in ("block", "plate"):
+            raise SandslugError(f"a coupled run needs [target].kind block or plate, got "
+                                f"{spec.target.kind!r}", "kind")
+        self.spec = spec
+        sand = spec.sand
+        self.model = build_model(spec)
+        self.fe = S.init_state(self.model)
+        mesh = self.model.mesh
+        self.W = mesh.width
+        self.top = np.ascontiguousarray(mesh.top_nodes, dtype=np.int64)
+        slug = make_slug(sand, y0=mesh.height)  # the front touches the surface at t = 0
+        self.rho_bar_achieved = slug.rho_bar
+        dt_dem, self.t_e = default_dt(spec)
+        self.dt_fe_stable = S.stable_dt(mesh, self.model.mtab)
+        if spec.run.dt is not None:
+            if spec.run.dt > self.dt_fe_stable:
+                raise SandslugError(
+                    f"run.dt = {spec.run.dt:.4g} s exceeds the FE stability limit "
+                    f"{self.dt_fe_stable:.4g} s (give run.dt <= {self.dt_fe_stable:.4g} or leave "
+                    "it out)", "run.dt")
+            self.dt = float(spec.run.dt)
+        else:
+            self.dt = min(dt_dem, spec.run.fe_safety * self.dt_fe_stable)
+        self.dt_alone = max(self.dt, spec.run.fe_safety * self.dt_fe_stable)
+        cm = ContactModel.from_sand(sand)
+        self.cm = cm
+        self.mu_w = cm.wall_friction  # discs against the plate
+        # the DEM's own walls here are only the lateral ones (no target): their friction
+        lat = ContactModel(kn=cm.kn, restitution=cm.restitution, friction=cm.friction,
+                           wall_friction=sand.lateral_friction, stiffness_ratio=cm.stiffness_ratio)
+        self.dem = DemSystem(x=slug.x, v=slug.v, r=slug.r, m=slug.m, model=lat, dt=self.dt,
+                             width=sand.width, lateral=sand.lateral, has_target=False)
+        self.xs_hist = np.zeros(self.dem.n)
+        self.f_ext = np.zeros((mesh.n_nodes, 2))
+        self.cout = np.zeros(4)
+        self.t = 0.0
+        self.n_steps = 0
+        self.detached = False
+        self.t_detached = math.nan
+        self.P0 = float(self.dem.momentum()[1])
+        self.transit = transit_time(self.model)
+        self.unattached = spec.target.attachment == "unattached"
+        self.foam = np.flatnonzero(mesh.mat == 1) if spec.target.kind == "plate" else None
+        self._couple()
+        self._last = {"t": 0.0, "It": 0.0}
+        self.max_mom_err = 0.0
+        self.damping_work = 0.0
+
+    # ------------------------------------------------------------------ one coupled step
+    def _couple(self) -> None:
+        """Disc–surface forces at the current state into dem.f/tq and f_ext (zeroed first)."""
+        self.f_ext[:] = 0.0
+        d = self.dem
+        surface_forces(d.x, d.v, d.w, d.r, d.m, self.xs_hist, self.top, self.fe.x, self.fe.v,
+                       self.cm.kn, self.cm.ks, self.cm.beta, self.mu_w, self.dt, d.f, d.tq,
+                       self.f_ext, self.cout)
+
+    def _step(self) -> None:
+        d = self.dem
+        d.begin_step()
+        S.step(self.model, self.fe, self.dt, self.f_ext, 1)
+        d.compute_forces()
+        self._couple()
+        d.end_step()
+        self.damping_work += self.cout[3] * self.dt
+        self.n_steps += 1
+        self.t += self.dt
+
+    def advance(self, n_max: int, t_stop: float) -> None:
+        while n_max > 0 and self.t < t_stop:
+            if self.detached:
+                n = min(n_max, int(math.ceil((t_stop - self.t) / self.dt_alone - 1e-9)))
+                n = max(n, 1)
+                S.step(self.model, self.fe, self.dt_alone, None, n)
+                self.n_steps += n
+                self.t += n * self.dt_alone
+                n_max -= n
+                continue
+            n = min(n_max, int(math.ceil((t_stop - self.t) / self.dt - 1e-9)),
+                    DETACH_CHECK_EVERY - self.n_steps % DETACH_CHECK_EVERY)
+            n = max(n, 1)
+            for _ in range(n):
+                self._step()
+            n_max -= n
+            if self.n_steps % DETACH_CHECK_EVERY == 0 and self._sand_gone():
+                self.detached = True
+                self.t_detached = self.t
+
+    def _sand_gone(self) -> bool:
+        if self.cout[2] > 0 or self.t < self.spec.sand.eps_s * self.spec.sand.time_unit:
+            return False
+        d, fe = self.dem, self.fe
+        ys = fe.x[self.top, 1].max()
+        vs = fe.v[self.top, 1].max()
+        if np.any(d.x[:, 1] - d.r <= ys):
+            return False
+        # every disc moving away faster than the fastest surface node, with a margin
+        return bool(np.all(d.v[:, 1] > vs + 1.0))
+
+    # ------------------------------------------------------------------ driver protocol
+    def structure_momentum(self) -> float:
+        """Σ m v^{n−½} + ½ dt Σ f_ext^n: the structure's x_2 momentum at t_n."""
+        p = float(np.dot(self.fe.m, self.fe.v[:, 1]))
+        if not self.detached:
+            p += 0.5 * self.dt * float(self.f_ext[:, 1].sum())
+        return p
+
+    def sample(self) -> dict:
+        d, fe, W = self.dem, self.fe, self.W
+        I_t = fe.acc[S.A_J_FOUND] / W
+        dtw = self.t - self._last["t"]
+        p_t = (I_t - self._last["It"]) / dtw if dtw > 0 else 0.0
+        self._last = {"t": self.t, "It": I_t}
+        P_d = float(d.momentum()[1])
+        P_s = self.structure_momentum()
+        J_w = float(d.J[:, 1].sum())
+        J_f = float(fe.acc[S.A_J_FOUND])
+        err = abs(P_d + J_w + P_s - J_f - self.P0) / abs(self.P0)
+        self.max_mom_err = max(self.max_mom_err, err)
+        et, er = d.kinetic_energy()
+        en = S.energies(self.model, fe)
+        return {
+            "t": self.t,
+            "p_f": -self.cout[1] / W if not self.detached else 0.0,  # Eq. (3.15)
+            "p_t": p_t,
+            "I_t": I_t,  # Eq. (3.16)
+            "eps_c": core_compression(self.model, fe),
+            "eps_c_plastic": self.permanent_compression(),
+            "momentum_discs": -P_d / W,
+            "momentum_structure": -P_s / W,
+            "impulse_side_walls": J_w / W,
+            "momentum_error": err,
+            "n_contacts": self.cout[2] if not self.detached else 0.0,
+            "disc_kinetic": (et + er) / W,
+            "fe_kinetic": en["kinetic"] / W,
+            "fe_elastic": en["elastic"] / W,
+            "fe_plastic": en["plastic"] / W,
+            "fe_viscous": en["viscous"] / W,
+            "contact_damping": self.damping_work / W,
+            "face_velocity": float(fe.v[self.top, 1].mean()),
+            "lifted_off": float(self.unattached and fe.x[self.model.mesh.bottom_nodes, 1].min() > 0),
+        }
+
+    def permanent_compression(self) -> float:
+        """The core's permanent compression: the area-weighted mean of −ε^p_22 over the core."""
+        if self.foam is None or len(self.foam) == 0:
+            return 0.0
+        a = self.fe.area0[self.foam]
+        return float(-(self.fe.epsp[self.foam, 1] * a).sum() / a.sum())
+
+    def finished(self) -> bool:
+        if not (self.detached and self.unattached):
+            return False
+        fe = self.fe
+        bot = self.model.mesh.bottom_nodes
+        V = float(np.dot(fe.m, fe.v[:, 1]) / fe.m.sum())
+        if V <= 0.0:
+            return False
+        v_amp = float(np.abs(fe.v[bot, 1] - V).max())
+        return bool(fe.x[bot, 1].min() > 2.0 * v_amp * 4.0 * self.transit + 1e-12)
+
+    def check(self) -> None:
+        d = self.dem
+        bad = ~np.isfinite(d.x).all(axis=1) | ~np.isfinite(d.v).all(axis=1)
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise BlowUpError(f"disc {i} has a non-finite state (x = {d.x[i].tolist()}) at "
+                              f"t = {self.t:.6g} s")
+        ymin = self.fe.x[self.top, 1].min()
+        lost = d.x[:, 1] < ymin - 2.0 * d.r
+        if d.lateral == "walls":
+            lost |= (d.x[:, 0] < -d.r) | (d.x[:, 0] > self.W + d.r)
+        if lost.any():
+            i = int(np.flatnonzero(lost)[0])
+            raise BlowUpError(f"disc {i} passed through the structure or a wall (x = "
+                              f"{d.x[i].tolist()} m) at t = {self.t:.6g} s: the contact is too "
+                              "soft for this impact (check K_n / t_e and dt)")
+
+    def frame(self) -> Frame:
+        d, fe = self.dem, self.fe
+        return Frame(t=self.t, disc_x=d.x.copy(), disc_v=d.v.copy(), disc_r=d.r.copy(),
+                     nodes=fe.x.copy(), node_v=fe.v.copy(), triangles=self.model.mesh.tri.copy(),
+                     cell_data={"sigma_22": fe.sig[:, 1].copy(), "eps_p_22": fe.epsp[:, 1].copy(),
+                                "sigma_11": fe.sig[:, 0].copy(), "sigma_12": fe.sig[:, 3].copy()})
+
+    def info(self) -> dict:
+        return {
+            "engine": "coupled",
+            "n_particles": int(self.dem.n),
+            "n_elements": int(self.model.mesh.n_elements),
+            "n_nodes": int(self.model.mesh.n_nodes),
+            "n_steps": int(self.n_steps),
+            "dt": float(self.dt),
+            "dt_after_detachment": float(self.dt_alone),
+            "dt_fe_stable": float(self.dt_fe_stable),
+            "t_e": float(self.t_e),
+            "t_detached": float(self.t_detached),
+            "lateral_size": float(self.W / self.model.mesh.n_columns),
+            "rho_bar_achieved": float(self.rho_bar_achieved),
+            "momentum_balance_error": float(self.max_mom_err),
+            "attachment": self.spec.target.attachment,
+        }
+
+    # ------------------------------------------------------------------ checkpoints
+    def state(self) -> dict:
+        st = {f"dem_{k}": getattr(self.dem, k) for k in _DEM_ARRAYS}
+        st.update({f"fe_{k}": getattr(self.fe, k) for k in _FE_ARRAYS})
+        st["xs_hist"] = self.xs_hist
+        st["f_ext"] = self.f_ext
+        st["cout"] = self.cout
+        st["scalars"] = np.array([self.t, self.n_steps, float(self.detached), self.t_detached,
+                                  self.dem.t, self.dem.n_steps, self.dem.n_rebuilds, self.fe.t,
+                                  self.fe.n_steps, self._last["t"], self._last["It"],
+                                  self.max_mom_err, self.damping_work], dtype=float)
+        return st
+
+    def restore(self, st: dict) -> None:
+        for k in _DEM_ARRAYS:
+            setattr(self.dem, k, np.array(st[f"dem_{k}"]))
+        for k in _FE_ARRAYS:
+            setattr(self.fe, k, np.array(st[f"fe_{k}"]))
+        self.xs_hist = np.array(st["xs_hist"])
+        self.f_ext = np.array(st["f_ext"])
+        self.cout = np.array(st["cout"])
+        s = st["scalars"]
+        self.t, self.n_steps = float(s[0]), int(s[1])
+        self.detached, self.t_detached = bool(s[2]), float(s[3])
+        self.dem.t, self.dem.n_steps, self.dem.n_rebuilds = float(s[4]), int(s[5]), int(s[6])
+        self.fe.t, self.fe.n_steps = float(s[7]), int(s[8])
+        self._last = {"t": float(s[9]), "It": float(s[10])}
+        self.max_mom_err, self.damping_work = float(s[11]), float(s[12])
+
+
+def run_coupled(spec: Spec, progress: Progress = None, out: Path | None = None,
+                frame_sink=None, resume: dict | None = None) -> SimResult:
+    """Run the coupled scenario of ``spec`` (checkpoints under ``out/checkpoints`` if asked)."""
+    from .driver import drive
+
+    st = CoupledStepper(spec)
+    t_end = (spec.run.t_end_bar * spec.sand.time_unit if spec.run.t_end_bar is not None
+             else default_t_end(spec, st.model))
+    sample_dt = (spec.run.sample_every * st.dt if spec.run.sample_every
+                 else t_end / DEFAULT_SAMPLES)
+    history, frames_done = None, 0
+    if resume is not None:
+        st.restore(resume["state"])
+        history, frames_done = resume["history"], int(resume["meta"].get("n_frames", 0))
+    ck = None
+    if out is not None and spec.run.checkpoint_every:
+        ck = Path(out) / "checkpoints"
+        ck.mkdir(parents=True, exist_ok=True)
+    res = drive(st, t_end, sample_dt, progress=progress, checkpoint_dir=ck,
+                checkpoint_every=spec.run.checkpoint_every, n_frames=spec.run.frames,
+                history=history, frames_done=frames_done, frame_sink=frame_sink)
+    res.info["t_end"] = t_end
+    res.info["momentum_balance_error"] = float(np.max(res.history["momentum_error"]))
+    return res

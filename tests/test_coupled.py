@@ -1,0 +1,116 @@
+"""Coupled discs + FE structure (§3.1, 3.4): momentum, the core's crush against the lumped model,
+attachment-independence of the compression, an elastic-only core, resume bit for bit."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from sandslug.coupled import run_coupled
+from sandslug.lumped import solve
+from sandslug.spec import load_preset, with_overrides
+
+NARROW = {"width": 2e-3}
+
+
+def narrow(preset, run=None, target=None, sand=None):
+    return with_overrides(load_preset(preset), {"sand": {**NARROW, **(sand or {})},
+                                                "run": run or {}, "target": target or {}})
+
+
+@pytest.fixture(scope="module")
+def g3_runs():
+    out = {}
+    for att in ("unattached", "attached"):
+        sp = narrow("G-III", run={"t_end_bar": 2.6}, target={"attachment": att})
+        out[att] = (sp, run_coupled(sp))
+    return out
+
+
+def test_momentum_balance_to_round_off(g3_runs):
+    for att, (sp, r) in g3_runs.items():
+        assert r.info["momentum_balance_error"] < 1e-9, att
+
+
+def test_core_transmits_sigma_c_while_it_crushes(g3_runs):
+    sp, r = g3_runs["unattached"]
+    h = r.history
+    tb = h["t"] / sp.sand.time_unit
+    sigma_c = sp.target.plate(sp.sand).sigma_c
+    m = (tb > 0.4) & (tb < 1.8)
+    # the plastic shock carries σ_c + ρ_c v²/ε_D to... the rear sees σ_c (Eq. 2.3 with v = 0)
+    assert np.mean(h["p_t"][m]) == pytest.approx(sigma_c, rel=0.05)
+
+
+def test_G_III_compression_follows_the_lumped_model(g3_runs):
+    sp, r = g3_runs["unattached"]
+    lumped = solve(0.35, 1.0)
+    tb = r.history["t"] / sp.sand.time_unit
+    e = r.history["eps_c"] / 0.8
+    assert e.max() == pytest.approx(lumped.eps_c_max_over_eps_D, rel=0.10)
+    for t in (0.5, 1.0, 1.5):
+        assert np.interp(t, tb, e) == pytest.approx(
+            np.interp(t, lumped.t_bar, lumped.eps_c_over_eps_D), rel=0.12, abs=0.01)
+
+
+def test_attached_and_unattached_compress_alike(g3_runs):
+    a, u = g3_runs["attached"][1].history, g3_runs["unattached"][1].history
+    n = min(len(a["eps_c"]), len(u["eps_c"]))
+    assert np.max(np.abs(a["eps_c"][:n] - u["eps_c"][:n])) < 0.01 * 0.8
+
+
+def test_strong_core_stays_elastic():
+    sp = narrow("G-IV", run={"t_end_bar": 1.0})
+    r = run_coupled(sp)
+    assert r.info["momentum_balance_error"] < 1e-9
+    # "only elastic core compression strains less than about 1 %" (§3.4); the narrow slug's
+    # force is spikier than W = 10 mm's, so the bound on the peak is looser than on the mean
+    eps = r.history["eps_c"]
+    assert np.mean(np.abs(eps)) < 0.01 and np.max(np.abs(eps)) < 0.02
+    # no permanent compression to speak of: single-disc impacts on a 2 mm wide plate yield the top
+    # of the core locally (each carries ≈ 4 p_0 over W), but its mean stays far below 1 %
+    assert r.history["eps_c_plastic"][-1] < 0.01
+
+
+def test_kill_9_then_resume_reproduces_the_history(tmp_path, cli):
+    spec = tmp_path / "s.toml"
+    spec.write_text('base = "G-III"\n[sand]\nwidth = 2e-3\n[run]\nt_end_bar = 1.2\n')
+    ref = cli("simulate", spec, "--out", tmp_path / "ref")
+    assert ref.returncode == 0, ref.stderr
+    out = tmp_path / "b"
+    p = subprocess.Popen([sys.executable, "-m", "sandslug.cli", "simulate", str(spec), "--out",
+                          str(out), "--checkpoint-every", "500"], stdout=subprocess.DEVNULL,
+                         stderr=subprocess.DEVNULL)
+    ck = out / "checkpoints" / "checkpoint.npz"
+    t0 = time.time()
+    while not ck.exists() and time.time() - t0 < 120:
+        time.sleep(0.05)
+    time.sleep(0.3)
+    p.send_signal(signal.SIGKILL)
+    p.wait()
+    assert ck.exists()
+    r = cli("resume", out)
+    assert r.returncode == 0, r.stderr
+    assert (out / "history.csv").read_bytes() == (tmp_path / "ref" / "history.csv").read_bytes()
+
+
+def test_sigterm_checkpoints_and_exits_cleanly(tmp_path):
+    spec = tmp_path / "s.toml"
+    spec.write_text('base = "G-III"\n[sand]\nwidth = 2e-3\n[run]\nt_end_bar = 3.0\n')
+    out = tmp_path / "c"
+    p = subprocess.Popen([sys.executable, "-m", "sandslug.cli", "simulate", str(spec), "--out",
+                          str(out), "--checkpoint-every", "100000"], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    t0 = time.time()
+    while not (out / "spec.json").exists() and time.time() - t0 < 60:
+        time.sleep(0.05)
+    time.sleep(2.0)
+    p.send_signal(signal.SIGTERM)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 130
+    assert "sandslug resume" in err and "Traceback" not in err
+    assert (out / "checkpoints" / "checkpoint.npz").exists()
