@@ -147,3 +147,17 @@ def test_insensitive_to_contact_properties():
         p, i = _metrics(with_overrides(base, {"sand": ov}))
         assert p == pytest.approx(p_ref, rel=0.05), ov
         assert i == pytest.approx(i_ref, rel=0.05), ov
+
+
+def test_stops_early_when_the_sand_has_rebounded():
+    """An elastic, frictionless slug bounces off: the run stops once every disc moves away, and
+    the target has received more than I_0 (I_0 + the rebound momentum, < 2 I_0)."""
+    spec = with_overrides(load_preset("rigid"), {
+        "sand": {"width": 2e-3, "height": 2e-3, "restitution": 1.0, "friction": 0.0},
+        "run": {"t_end_bar": 20.0}})
+    res = run_rigid_target(spec)
+    assert res.stopped_early and res.info["stopped_early"]
+    assert res.history["t"][-1] < 0.5 * 20.0 * 2e-3 / 400.0
+    It = res.history["I_t"][-1] / spec.sand.I0
+    assert 1.3 < It < 2.0
+    assert res.info["momentum_balance_error"] < 1e-12
