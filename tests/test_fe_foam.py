@@ -162,6 +162,8 @@ def test_reference_plates_under_the_pulse_crush_as_their_regimes_say(name, lo, h
     eps = r.history["eps_c"].max() / spec.target.eps_D
     assert lo <= eps <= hi, eps
     assert r.info["energy_balance_error"] < 0.01
+    # the limit allowed for the crushed core: the deformed meshes never fall below it
+    assert r.info["dt_fe_stable_min_seen"] >= 0.99 * r.info["dt_fe_stable"]
 
 
 def test_run_pulse_reports_progress_frames_and_info():

@@ -153,7 +153,7 @@ def run_pulse_model(spec, model: S.FEModel, progress: Progress = None,
     frames: list[Frame] = []
     n_frames = int(spec.run.frames or 0)
     frame_steps = set(int(round(k * n_total / max(1, n_frames - 1))) for k in range(n_frames)) if n_frames else set()
-    last = {"t": 0.0, "If": 0.0, "It": 0.0}
+    last = {"t": 0.0, "If": 0.0, "It": 0.0, "dt_now": math.inf}
 
     def sample():
         a = state.acc
@@ -173,6 +173,9 @@ def run_pulse_model(spec, model: S.FEModel, progress: Progress = None,
                   "internal_work"):
             hist[k].append(en[k] / W)
         last.update(t=t, If=I_f, It=I_t)
+        # the stability limit of the present configuration (the crushed core's elements shrink)
+        last["dt_now"] = min(last["dt_now"], S.stable_dt(model.mesh, model.mtab, x=state.x,
+                                                         area0=state.area0, compressed=False))
 
     def frame():
         frames.append(Frame(t=state.t, nodes=state.x.copy(), node_v=state.v.copy(),
@@ -216,6 +219,7 @@ def run_pulse_model(spec, model: S.FEModel, progress: Progress = None,
         "dt": float(dt),
         "dt_fe_stable": float(lim),
         "lateral_size": float(model.mesh.width / model.mesh.n_columns),
+        "dt_fe_stable_min_seen": float(last["dt_now"]),  # min over samples, deformed meshes
         "momentum_balance_error": mom_err,
         "energy_balance_error": en_err,
         "pulse_duration": float(tau),
