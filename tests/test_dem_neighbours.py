@@ -24,8 +24,8 @@ def _forces(x, v, w, r, m, pi, pj, xi, lateral, width):
     fw = np.zeros((4, 2))
     xiw = np.zeros((n, 4))
     npc, _ = compute_forces(x, v, w, r, m, pi, pj, xi, xiw, MD.kn, MD.ks, MD.beta, MD.friction,
-                            MD.wall_friction, True, 0.0, lateral, width, math.inf, 1e-9,
-                            f, tq, fw)
+                            MD.wall_friction, MD.mu_lateral, True, 0.0, lateral, width, math.inf,
+                            1e-9, f, tq, fw)
     return f, tq, npc
 
 

@@ -161,3 +161,16 @@ def test_stops_early_when_the_sand_has_rebounded():
     It = res.history["I_t"][-1] / spec.sand.I0
     assert 1.3 < It < 2.0
     assert res.info["momentum_balance_error"] < 1e-12
+
+
+def test_lateral_wall_friction():
+    """[sand] lateral_friction acts on the side walls only: frictionless by default (no x_2
+    impulse into them); with μ = 0.7 they take part of the slug's momentum."""
+    base = with_overrides(load_preset("rigid"), {"sand": {"width": 2e-3, "height": 4e-3},
+                                                 "run": {"t_end_bar": 1.0}})
+    a = run_rigid_target(base)
+    assert (a.history["J_lateral_y"] == 0).all()
+    b = run_rigid_target(with_overrides(base, {"sand": {"lateral_friction": 0.7}}))
+    share = -b.history["J_lateral_y"][-1] / (2e-3 * base.sand.I0)
+    assert 0.002 < share < 0.3
+    assert b.info["momentum_balance_error"] < 1e-12

@@ -120,14 +120,15 @@ def pair_forces(x, v, w, r, m, pi, pj, xi, kn, ks, beta, mu, periodic, width, dt
 
 
 @njit(cache=True)
-def wall_forces(x, v, w, r, m, xiw, kn, ks, beta, mu, has_target, target_y, lateral, width,
-                top_y, dt, f, tq, fwall):
+def wall_forces(x, v, w, r, m, xiw, kn, ks, beta, mu, mu_lat, has_target, target_y, lateral,
+                width, top_y, dt, f, tq, fwall):
     """Add disc–wall forces into f, tq; write the force each wall receives into fwall (4, 2).
 
     Walls: TARGET the plane x_2 = target_y (sand above it), LEFT x_1 = 0 and RIGHT x_1 = width
     when ``lateral == LATERAL_WALLS``, TOP the plane x_2 = top_y (sand below it) when top_y is
     finite (a closed box for tests; +inf: none). ``xiw`` (N, 4) is each disc's tangential
-    displacement against each wall. Returns the number of discs touching the target.
+    displacement against each wall. ``mu`` is the friction against the target (and lid),
+    ``mu_lat`` against the lateral walls. Returns the number of discs touching the target.
     """
     has_top = top_y < np.inf
     for a in range(4):
@@ -154,7 +155,7 @@ def wall_forces(x, v, w, r, m, xiw, kn, ks, beta, mu, has_target, target_y, late
                 fwall[TARGET, 1] -= fy
         if lateral == LATERAL_WALLS:
             fx, fy, t, xs, c = _plane(1.0, 0.0, x[i, 0], vx, vy, wi, ri, mi,
-                                      xiw[i, LEFT], kn, ks, beta, mu, dt)
+                                      xiw[i, LEFT], kn, ks, beta, mu_lat, dt)
             xiw[i, LEFT] = xs
             if c:
                 f[i, 0] += fx
@@ -163,7 +164,7 @@ def wall_forces(x, v, w, r, m, xiw, kn, ks, beta, mu, has_target, target_y, late
                 fwall[LEFT, 0] -= fx
                 fwall[LEFT, 1] -= fy
             fx, fy, t, xs, c = _plane(-1.0, 0.0, width - x[i, 0], vx, vy, wi, ri, mi,
-                                      xiw[i, RIGHT], kn, ks, beta, mu, dt)
+                                      xiw[i, RIGHT], kn, ks, beta, mu_lat, dt)
             xiw[i, RIGHT] = xs
             if c:
                 f[i, 0] += fx

@@ -51,7 +51,7 @@ def wrap_periodic(x, width):
 
 
 @njit(cache=True)
-def compute_forces(x, v, w, r, m, pi, pj, xi, xiw, kn, ks, beta, mu, mu_w, has_target,
+def compute_forces(x, v, w, r, m, pi, pj, xi, xiw, kn, ks, beta, mu, mu_w, mu_lat, has_target,
                    target_y, lateral, width, top_y, dt, f, tq, fwall):
     """Zero f, tq and fill them with disc–disc and disc–wall forces; fwall gets the walls' forces.
 
@@ -61,14 +61,15 @@ def compute_forces(x, v, w, r, m, pi, pj, xi, xiw, kn, ks, beta, mu, mu_w, has_t
     tq[:] = 0.0
     npc = pair_forces(x, v, w, r, m, pi, pj, xi, kn, ks, beta, mu,
                       lateral == LATERAL_PERIODIC, width, dt, f, tq)
-    nt = wall_forces(x, v, w, r, m, xiw, kn, ks, beta, mu_w, has_target, target_y, lateral,
-                     width, top_y, dt, f, tq, fwall)
+    nt = wall_forces(x, v, w, r, m, xiw, kn, ks, beta, mu_w, mu_lat, has_target, target_y,
+                     lateral, width, top_y, dt, f, tq, fwall)
     return npc, nt
 
 
 @njit(cache=True)
 def run_steps(nsteps, x, v, w, f, tq, r, m, inertia, x_ref, pi, pj, xi, xiw, J, fwall,
-              kn, ks, beta, mu, mu_w, has_target, target_y, lateral, width, top_y, dt, skin):
+              kn, ks, beta, mu, mu_w, mu_lat, has_target, target_y, lateral, width, top_y, dt,
+              skin):
     """Advance ``nsteps`` velocity-Verlet steps; rebuild the pair list when needed.
 
     f, tq, fwall must hold the forces of the current state on entry (as after a previous call or
@@ -88,7 +89,7 @@ def run_steps(nsteps, x, v, w, f, tq, r, m, inertia, x_ref, pi, pj, xi, xiw, J, 
             pi, pj, xi = build_pairs(x, r, skin, periodic, width, pi, pj, xi)
             x_ref[:, :] = x
             rebuilds += 1
-        npc, nt = compute_forces(x, v, w, r, m, pi, pj, xi, xiw, kn, ks, beta, mu, mu_w,
+        npc, nt = compute_forces(x, v, w, r, m, pi, pj, xi, xiw, kn, ks, beta, mu, mu_w, mu_lat,
                                  has_target, target_y, lateral, width, top_y, dt, f, tq,
                                  fwall)
         half_kick(v, w, f, tq, m, inertia, dt, J, fwall)

@@ -14,8 +14,8 @@
 
 LAMMPS releases from 28Mar23 to mid-2026 multiply the tangential friction of ``fix wall/gran``
 with hooke models by a spurious contact radius (see its documentation). ``wall_friction=0``
-exports frictionless walls, for a like-for-like comparison with a sandslug run with
-``[sand] wall_friction = 0``.
+exports a frictionless target, for a like-for-like comparison with a sandslug run with
+``[sand] wall_friction = 0``. The side walls get ``[sand] lateral_friction`` (default 0).
 """
 
 from __future__ import annotations
@@ -56,11 +56,15 @@ def lammps_parameters(spec: Spec, wall_friction: Optional[float] = None) -> dict
     n_steps = int(math.ceil(t_end_bar * sand.height / sand.velocity / dt - 1e-9))
     mu_w = wall_friction if wall_friction is not None else (
         sand.friction if sand.wall_friction is None else sand.wall_friction)
+    mu_lat = getattr(sand, "lateral_friction", None)
+    if mu_lat is None:
+        mu_lat = mu_w
     return dict(
         kn=kn, kt=sand.stiffness_ratio * kn,
         gamma_n_pair=beta * math.sqrt(kn / (m / 2.0)),
         gamma_n_wall=beta * math.sqrt(kn / m),
-        mu=sand.friction, mu_wall=mu_w, mass=m, dt=dt, t_e=t_e, n_steps=n_steps,
+        mu=sand.friction, mu_wall=mu_w, mu_lateral=mu_lat, mass=m, dt=dt, t_e=t_e,
+        n_steps=n_steps,
         skin=sand.diameter / 2.0,
     )
 
@@ -103,7 +107,7 @@ def export_lammps(spec: Spec, out_dir: str | Path, wall_friction: Optional[float
 
     lat = ("" if periodic else
            f"fix side all wall/gran hooke/history {p['kn']!r} {p['kt']!r} "
-           f"{p['gamma_n_wall']!r} 0.0 {p['mu_wall']!r} 0 xplane 0.0 {W!r}\n")
+           f"{p['gamma_n_wall']!r} 0.0 {p['mu_lateral']!r} 0 xplane 0.0 {W!r}\n")
     script = f"""# sandslug export: slug against a rigid target, spec "{spec.name}"
 # N = {slug.n} discs, D = {D!r} m, rho_s = {sand.density!r}, v0 = {sand.velocity!r} m/s, seed = {sand.seed}
 # contact law (paper Eqs 3.1-3.4): K_n = {p['kn']!r} N/m, K_t = {p['kt']!r} N/m, e = {sand.restitution!r}

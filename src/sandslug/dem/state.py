@@ -25,8 +25,13 @@ class ContactModel:
     kn: float  # K_n, N/m
     restitution: float  # e, both contact types (paper-notes C8)
     friction: float  # μ between discs
-    wall_friction: float  # μ against walls / target
+    wall_friction: float  # μ against the target face (and a lid)
     stiffness_ratio: float = 2.0 / 7.0  # K_s / K_n
+    lateral_friction: Optional[float] = None  # μ against the lateral walls; None: wall_friction
+
+    @property
+    def mu_lateral(self) -> float:
+        return self.wall_friction if self.lateral_friction is None else self.lateral_friction
 
     @property
     def ks(self) -> float:
@@ -53,6 +58,7 @@ class ContactModel:
             friction=sand.friction,
             wall_friction=sand.friction if sand.wall_friction is None else sand.wall_friction,
             stiffness_ratio=sand.stiffness_ratio,
+            lateral_friction=getattr(sand, "lateral_friction", None),
         )
 
 
@@ -130,8 +136,9 @@ class DemSystem:
     # ------------------------------------------------------------------ kernels' arguments
     def _margs(self):
         md = self.model
-        return (md.kn, md.ks, md.beta, md.friction, md.wall_friction, self.has_target,
-                float(self.target_y), self._lat, float(self.width), float(self.top_y))
+        return (md.kn, md.ks, md.beta, md.friction, md.wall_friction, md.mu_lateral,
+                self.has_target, float(self.target_y), self._lat, float(self.width),
+                float(self.top_y))
 
     def rebuild(self) -> None:
         """Rebuild the pair list now (tangential springs carried over)."""
@@ -144,10 +151,10 @@ class DemSystem:
         self.n_rebuilds += 1
 
     def _forces(self, dt: Optional[float] = None) -> None:
-        kn, ks, beta, mu, mu_w, ht, ty, lat, wd, top = self._margs()
+        kn, ks, beta, mu, mu_w, mu_l, ht, ty, lat, wd, top = self._margs()
         self.n_pair_contacts, self.n_target_contacts = compute_forces(
             self.x, self.v, self.w, self.r, self.m, self.pi, self.pj, self.xi, self.xiw,
-            kn, ks, beta, mu, mu_w, ht, ty, lat, wd, top, float(self.dt if dt is None else dt),
+            kn, ks, beta, mu, mu_w, mu_l, ht, ty, lat, wd, top, float(self.dt if dt is None else dt),
             self.f, self.tq, self.fwall)
 
     # ------------------------------------------------------------------ fused stepping
@@ -155,12 +162,12 @@ class DemSystem:
         """``nsteps`` velocity-Verlet steps in one kernel call."""
         if nsteps <= 0:
             return
-        kn, ks, beta, mu, mu_w, ht, ty, lat, wd, top = self._margs()
+        kn, ks, beta, mu, mu_w, mu_l, ht, ty, lat, wd, top = self._margs()
         (self.pi, self.pj, self.xi, nreb, self.n_pair_contacts,
          self.n_target_contacts) = run_steps(
             int(nsteps), self.x, self.v, self.w, self.f, self.tq, self.r, self.m, self.inertia,
             self.x_ref, self.pi, self.pj, self.xi, self.xiw, self.J, self.fwall,
-            kn, ks, beta, mu, mu_w, ht, ty, lat, wd, top, float(self.dt), float(self.skin))
+            kn, ks, beta, mu, mu_w, mu_l, ht, ty, lat, wd, top, float(self.dt), float(self.skin))
         self.n_rebuilds += nreb
         self.n_steps += nsteps
         self.t += nsteps * self.dt
