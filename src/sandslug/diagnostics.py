@@ -3,16 +3,15 @@
 Normalisations (design.md): t̄ = t v_0/H, p̄ = p ε_s/(ρ̄ρ_s v_0²), I_0 = ρ̄ρ_s H v_0.
 
 I_t^avg (paper §3.3: "the time-averaged transmitted momentum, averaged over 10 oscillations of the
-I_t versus time curve") is computed by :func:`I_t_avg`:
+I_t versus time curve") is computed by :func:`I_t_avg` on the part of the record after the sand
+has stopped loading the target (after the last sample where |p_f| exceeds 1 % of p_0):
 
-1. the *steady* part of the record starts when the sand has stopped loading the target, i.e. after
-   the last sample where |p_f| exceeds 1 % of the rigid-face pressure p_0 (or half-way through the
-   record if the load never ends inside it);
-2. on that part, the oscillation's period is the mean spacing of the upward crossings of
-   I_t − mean(I_t) (at least two crossings are needed);
-3. I_t^avg is the mean of I_t over the last min(10, available) whole periods; with fewer than
-   one period (or no oscillation, e.g. an unattached plate that has lifted off), the mean of the
-   steady part. The number of periods used is reported as ``I_t_avg_periods``.
+* a *plateau* — I_t constant (within 0.5 % of its range) over at least the last 10 % of that part,
+  as for an unattached structure that has lifted off — gives I_t^avg = the plateau's value;
+* otherwise I_t oscillates: its period is the mean spacing of the upward crossings of I_t − mean
+  over the second half of that part, and I_t^avg is the mean of I_t over the last min(10,
+  available) whole periods. ``I_t_avg_periods`` reports how many (0 for a plateau or a record too
+  short for a whole period, where the mean of the last half is used).
 """
 
 from __future__ import annotations
@@ -50,19 +49,27 @@ def I_t_avg(t: np.ndarray, I_t: np.ndarray, p_f: np.ndarray, p0: float,
     if i0 >= len(t) - 3:
         i0 = len(t) // 2
     ts, Is = t[i0:], I_t[i0:]
-    y = Is - Is.mean()
-    if np.ptp(Is) <= 1e-6 * max(abs(Is).max(), 1e-300):
-        return float(Is.mean()), 0, float(ts[0])
-    up = _upward_crossings(y)
+    span = ts[-1] - ts[0]
+    rng = float(np.ptp(Is))
+    tol = max(0.005 * rng, 1e-9 * max(abs(Is).max(), 1e-300))
+    moved = np.nonzero(np.abs(Is - Is[-1]) > tol)[0]
+    j = moved[-1] + 1 if len(moved) else 0
+    if j < len(ts) and (ts[-1] - ts[j] >= 0.1 * span or rng <= tol):
+        return float(Is[j:].mean()), 0, float(ts[j])
+    half = ts >= ts[0] + 0.5 * span
+    y = Is - Is[half].mean()
+    up = _upward_crossings(np.where(half, y, np.nan))
+    up = up[half[up] & half[np.minimum(up + 1, len(half) - 1)]]
     if len(up) >= 2:
-        # interpolate the crossing times
         tc = ts[up] - y[up] * (ts[up + 1] - ts[up]) / (y[up + 1] - y[up])
-        k = min(n_periods, len(tc) - 1)
-        a, b = tc[-1 - k], tc[-1]
+        period = (tc[-1] - tc[0]) / (len(tc) - 1)
+        k = int(min(n_periods, np.floor((tc[-1] - ts[0]) / period + 1e-9)))
+        a, b = tc[-1] - k * period, tc[-1]
         m = (ts >= a) & (ts <= b)
-        if m.sum() >= 3:
-            return float(np.trapezoid(Is[m], ts[m]) / (ts[m][-1] - ts[m][0])), int(k), float(a)
-    return float(np.trapezoid(Is, ts) / (ts[-1] - ts[0])), 0, float(ts[0])
+        if k >= 1 and m.sum() >= 3:
+            return float(np.trapezoid(Is[m], ts[m]) / (ts[m][-1] - ts[m][0])), k, float(a)
+    return float(np.trapezoid(Is[half], ts[half]) / (ts[half][-1] - ts[half][0])), 0, \
+        float(ts[half][0])
 
 
 def summarise(result, p0: float, I0: float, time_unit: float, eps_D: float | None) -> dict:
