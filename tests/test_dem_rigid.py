@@ -91,6 +91,7 @@ def test_rigid_target_bookkeeping(rigid):
     assert 1500 <= res.history["t"].size <= 2600
     assert res.history["t"][-1] == pytest.approx(1.6 * 10e-3 / 400.0, rel=1e-3)
     assert 0.68 < info["effective_restitution_default_dt"] < 0.71
+    assert 0.04 < info["max_overlap_over_D"] < 0.12  # C12: peak overlap ≈ 0.08 D
     assert calls and calls[-1][0] == pytest.approx(calls[-1][1], rel=1e-3)
     # kinetic energy is mostly dissipated; nothing is created
     h = res.history
@@ -115,7 +116,11 @@ def test_deterministic_and_periodic():
 def test_literal_paper_stiffness_blows_up():
     """C12: K_n = 7300 kN/m per metre of disc depth lets discs pass through the target."""
     spec = with_overrides(load_preset("rigid"), {"sand": {"stiffness": 7.3e6, "width": 3e-3}})
-    with pytest.raises(BlowUpError, match=r"disc \d+ left the domain"):
+    with pytest.raises(BlowUpError, match=r"disc \d+ .*(left the domain|overlaps)"):
+        run_rigid_target(spec)
+    # and with a small step the overlap check names the pair first
+    spec = with_overrides(spec, {"run": {"dt_fraction": 0.01}})
+    with pytest.raises(BlowUpError, match=r"overlaps .* radii at t = "):
         run_rigid_target(spec)
 
 

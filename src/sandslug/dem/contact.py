@@ -224,3 +224,34 @@ def contact_energy(x, r, pi, pj, xi, xiw, kn, ks, has_target, target_y, lateral,
                 en += 0.5 * kn * delta * delta
                 et += 0.5 * ks * xiw[i, TOP] ** 2
     return en, et
+
+
+@njit(cache=True)
+def max_overlap(x, r, pi, pj, periodic, width, has_target, target_y):
+    """Largest overlap relative to the smaller radius, over listed pairs and the target:
+    returns (δ/r_min, i, j) with j = −1 for the target (0, −1, −1 when nothing touches)."""
+    best = 0.0
+    bi = -1
+    bj = -1
+    for k in range(pi.shape[0]):
+        i = pi[k]
+        j = pj[k]
+        dx = x[i, 0] - x[j, 0]
+        dy = x[i, 1] - x[j, 1]
+        if periodic:
+            dx -= width * np.rint(dx / width)
+        delta = r[i] + r[j] - math.sqrt(dx * dx + dy * dy)
+        if delta > 0.0:
+            q = delta / min(r[i], r[j])
+            if q > best:
+                best = q
+                bi = i
+                bj = j
+    if has_target:
+        for i in range(x.shape[0]):
+            delta = r[i] - (x[i, 1] - target_y)
+            if delta > 0.0 and delta / r[i] > best:
+                best = delta / r[i]
+                bi = i
+                bj = -1
+    return best, bi, bj

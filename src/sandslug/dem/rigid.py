@@ -96,7 +96,12 @@ def effective_restitution(model: ContactModel, m: float, dt: float, wall: bool =
     return float(np.mean(es)), float(np.min(es)), float(np.max(es))
 
 
-def _check(s: DemSystem, spec: Spec) -> None:
+MAX_OVERLAP = 1.0  # overlap / radius beyond which discs are passing through each other
+
+
+def _check(s: DemSystem, spec: Spec) -> float:
+    """Raise BlowUpError on a non-finite state, a lost disc or discs passing through each other
+    (overlap > one radius); return the largest overlap / radius."""
     W = spec.sand.width
     bad = ~np.isfinite(s.x).all(axis=1) | ~np.isfinite(s.v).all(axis=1)
     if bad.any():
@@ -111,6 +116,14 @@ def _check(s: DemSystem, spec: Spec) -> None:
         raise BlowUpError(
             f"disc {i} left the domain through a wall (x = {s.x[i].tolist()} m) at "
             f"t = {s.t:.6g} s: the contact is too soft for this impact (check K_n / t_e and dt)")
+    q, i, j = s.max_overlap()
+    if q > MAX_OVERLAP:
+        other = "the target" if j < 0 else f"disc {j}"
+        raise BlowUpError(
+            f"disc {i} (x = {s.x[i].tolist()} m) overlaps {other} by {q:.2f} radii at "
+            f"t = {s.t:.6g} s: discs pass through each other; the contact is too soft for this "
+            "impact (check K_n / t_e and dt)")
+    return q
 
 
 def build_rigid_system(spec: Spec) -> tuple[DemSystem, float, float, float]:
@@ -149,7 +162,7 @@ def run_rigid_target(spec: Spec, progress: Progress = None, frames: int | None =
         "t", "p_f_inst", "I_t", "kinetic_energy", "rotational_energy", "elastic_energy",
         "momentum_x", "momentum_y", "J_target_x", "J_target_y", "J_left_x", "J_right_x",
         "J_lateral_y",
-        "n_target_contacts", "n_pair_contacts", "momentum_error")}
+        "n_target_contacts", "n_pair_contacts", "momentum_error", "max_overlap_over_r")}
     frames_out: list[Frame] = []
     scale = np.abs(P0).max() or 1.0
     max_err = 0.0
@@ -182,6 +195,7 @@ def run_rigid_target(spec: Spec, progress: Progress = None, frames: int | None =
     def frame():
         frames_out.append(Frame(t=s.t, disc_x=s.x.copy(), disc_v=s.v.copy(), disc_r=s.r.copy()))
 
+    cols["max_overlap_over_r"].append(0.0)
     sample()
     if frame_every:
         frame()
@@ -189,7 +203,7 @@ def run_rigid_target(spec: Spec, progress: Progress = None, frames: int | None =
     while s.n_steps < n_total:
         k = min(every, n_total - s.n_steps)
         s.advance(k)
-        _check(s, spec)
+        cols["max_overlap_over_r"].append(_check(s, spec))
         sample()
         if frame_every and s.n_steps % frame_every < k:
             frame()
@@ -221,6 +235,7 @@ def run_rigid_target(spec: Spec, progress: Progress = None, frames: int | None =
         kn=s.model.kn, ks=s.model.ks,
         momentum_balance_error=max_err, rho_bar_achieved=rho_bar, I0_discs=I0_discs,
         n_rebuilds=s.n_rebuilds, sample_every=every, stopped_early=stopped_early,
+        max_overlap_over_D=float(np.max(cols["max_overlap_over_r"])) / 2.0,
         wall_time_s=time.perf_counter() - wall0,
     )
     e_mean, e_min, e_max = effective_restitution(s.model, float(s.m[0]), dt)

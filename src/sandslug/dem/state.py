@@ -11,7 +11,7 @@ import numpy as np
 from ..errors import SandslugError
 from ..spec import SandSpec, collision_time
 from .contact import (LATERAL_OPEN, LATERAL_PERIODIC, LATERAL_WALLS, N_WALLS, contact_energy,
-                      damping_factor)
+                      damping_factor, max_overlap)
 from .integrate import compute_forces, drift, half_kick, run_steps, wrap_periodic
 from .neighbours import build_pairs, displacement_halfdiag
 
@@ -220,6 +220,12 @@ class DemSystem:
         return contact_energy(self.x, self.r, self.pi, self.pj, self.xi, self.xiw, md.kn, md.ks,
                               self.has_target, float(self.target_y), self._lat,
                               float(self.width), float(self.top_y))
+
+    def max_overlap(self) -> tuple[float, int, int]:
+        """(largest overlap / smaller radius, i, j) over disc pairs and the target (j = −1)."""
+        q, i, j = max_overlap(self.x, self.r, self.pi, self.pj, self._lat == LATERAL_PERIODIC,
+                              float(self.width), self.has_target, float(self.target_y))
+        return float(q), int(i), int(j)
 
     def total_energy(self) -> float:
         return sum(self.kinetic_energy()) + sum(self.elastic_energy())
