@@ -167,14 +167,28 @@ def test_external_forces_api_matches_pulse_runner():
     assert st.acc[S.A_J_FOUND] / model.mesh.width == pytest.approx(r.history["I_t"][-1], rel=1e-12)
 
 
+def test_pressure_profile_weights_integrate_the_load():
+    mesh = structured_mesh(2e-3, [Layer(1e-3, 2, 0)], 0.25e-3)
+    W = mesh.width
+    from sandslug.fe.pulse import pressure_weights
+
+    assert pressure_weights(mesh)[:, 1].sum() == pytest.approx(-W)
+    f = pressure_weights(mesh, lambda x: 1 + 0.8 * np.cos(2 * np.pi * x / W))
+    assert f[:, 1].sum() == pytest.approx(-W, rel=1e-12)  # the cosine integrates to zero
+    assert f[:, 0].sum() == 0 and f[mesh.top_nodes[0], 1] < f[mesh.top_nodes[4], 1]
+
+
 def test_lateral_refinement_does_not_move_eps_c_p_t_I_t():
+    # G-III (W = 2 mm) under a laterally varying pulse p_0 (1 + 0.8 cos 2 pi x_1/W): 2D response
     base = load_preset("plate-pulse")
+    W = 2e-3
     out = {}
     for ls in (0.2e-3, 0.1e-3):
-        spec = with_overrides(base, {"sand": {"width": 2e-3},
+        spec = with_overrides(base, {"sand": {"width": W},
                                      "target": {"lateral_size": ls}, "run": {"sample_every": 50}})
         model = build_model(spec)
-        r = run_pulse_model(spec, model, t_end=65e-6)
+        r = run_pulse_model(spec, model, t_end=65e-6,
+                            profile=lambda x: 1 + 0.8 * np.cos(2 * np.pi * x / W))
         h = r.history
         I0 = spec.sand.I0
         out[ls] = (h["eps_c"].max(), h["I_t"][-1] / I0, h["p_t"].max() / spec.sand.p0)

@@ -67,13 +67,23 @@ def build_model(spec, attachment: str | None = None, lateral_size: float | None 
     return S.FEModel(mesh, materials_for(spec), sup)
 
 
-def pressure_weights(mesh: Mesh) -> np.ndarray:
-    """Nodal forces (Nn, 2) of a unit pressure on the top surface, acting in −x_2: Σ = −W."""
+def pressure_weights(mesh: Mesh, profile=None) -> np.ndarray:
+    """Nodal forces (Nn, 2) of a pressure on the top surface acting in −x_2, per unit p_0.
+
+    ``profile``: None (uniform, Σ = −W) or a function of x_1 giving p(x_1)/p_0, integrated with the
+    linear shape functions by two-point Gauss quadrature per segment (consistent nodal forces)."""
     f = np.zeros((mesh.n_nodes, 2))
     a, b = mesh.top_segments[:, 0], mesh.top_segments[:, 1]
-    dx = mesh.x[b, 0] - mesh.x[a, 0]
-    np.add.at(f[:, 1], a, -0.5 * dx)
-    np.add.at(f[:, 1], b, -0.5 * dx)
+    xa, xb = mesh.x[a, 0], mesh.x[b, 0]
+    dx = xb - xa
+    if profile is None:
+        np.add.at(f[:, 1], a, -0.5 * dx)
+        np.add.at(f[:, 1], b, -0.5 * dx)
+        return f
+    for g in (0.5 - 0.5 / math.sqrt(3.0), 0.5 + 0.5 / math.sqrt(3.0)):
+        p = np.asarray(profile(xa + g * dx), dtype=float) * np.ones_like(dx)
+        np.add.at(f[:, 1], a, -0.5 * dx * p * (1.0 - g))
+        np.add.at(f[:, 1], b, -0.5 * dx * p * g)
     return f
 
 
@@ -128,7 +138,9 @@ def run_pulse(spec, progress: Progress = None) -> SimResult:
 
 
 def run_pulse_model(spec, model: S.FEModel, progress: Progress = None,
-                    t_end: float | None = None) -> SimResult:
+                    t_end: float | None = None, profile=None) -> SimResult:
+    """:func:`run_pulse` on a given model; ``t_end`` overrides the spec's; ``profile(x_1)``: a
+    lateral shape of the pressure, p = p_0 profile(x_1) (validation; None: uniform)."""
     sand = spec.sand
     state = S.init_state(model)
     dt, lim = resolve_dt(spec, model)
@@ -139,7 +151,7 @@ def run_pulse_model(spec, model: S.FEModel, progress: Progress = None,
     tau = sand.eps_s * sand.height / sand.velocity
     n_total = max(1, int(math.ceil(t_end / dt - 1e-9)))
     every = spec.run.sample_every or max(1, n_total // 2000)
-    unit = pressure_weights(model.mesh)
+    unit = pressure_weights(model.mesh, profile)
     f_on = p0 * unit
     n_full = int(math.floor(tau / dt))  # steps [n dt, (n+1) dt] fully inside the pulse
     frac = tau / dt - n_full
@@ -189,6 +201,9 @@ def run_pulse_model(spec, model: S.FEModel, progress: Progress = None,
     while n < n_total:
         # next stop: a sample, the pulse end, a frame, the end
         stop = min(n_total, (n // every + 1) * every)
+        nxt = [k for k in frame_steps if k > n]
+        if nxt:
+            stop = min(stop, min(nxt))
         if n < n_full:
             stop = min(stop, n_full)
             f = f_on
