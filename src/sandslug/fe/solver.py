@@ -60,7 +60,7 @@ A_L_DVI = 20
 N_ACC = 24
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, inline="always", error_model="numpy")
 def _flow(se, ep, Cii, kd, Y0, epsD, H, hard):
     """Backward-Euler over-stress flow of one component (Eq. 3.9), given its stress ``se``
     with no plastic increment of its own this step: the signed increment Δε^p.
@@ -92,7 +92,7 @@ def _flow(se, ep, Cii, kd, Y0, epsD, H, hard):
     return -lam
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _advance(x, v, m, f_int, f_ext, tri, mat, mtab, area0, sig, epsp,
              fix1, bottom, drive, v_drive, dt, nsteps, acc):
     """Advance ``nsteps`` central-difference steps in place; returns 0, or 1 (NaN / inverted
