@@ -118,7 +118,6 @@ def build_pairs(x, r, skin, periodic, width, old_pi, old_pj, old_xi):
     xi = np.zeros(capacity, np.float64)
     buf = np.empty(64, np.int64)
     npair = 0
-    rmax = r.max()
     for i in range(n):
         c = cell[i]
         cx = c % nx
@@ -182,7 +181,6 @@ def build_pairs(x, r, skin, periodic, width, old_pi, old_pj, old_xi):
             else:
                 xi[npair] = 0.0
             npair += 1
-    _ = rmax
     return pi[:npair].copy(), pj[:npair].copy(), xi[:npair].copy()
 
 
