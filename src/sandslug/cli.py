@@ -287,6 +287,31 @@ def export_lammps(
 
 
 @app.command()
+def sweep(
+    sweep_file: Path = typer.Argument(..., metavar="SWEEP.toml"),
+    out: Path = OutOpt,
+    workers: int = typer.Option(2, "--workers", help="local worker processes (0: in-process)"),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler",
+                                            help="address of a running Dask scheduler"),
+):
+    """Run a parameter sweep on Dask: DIR/points/<key>/, DIR/results.nc (re-run to resume)."""
+    from .sweep import load_sweep, run_sweep
+
+    if workers < 0:
+        raise SandslugError(f"--workers {workers} must be >= 0", "workers")
+    sw = load_sweep(sweep_file)
+    out.mkdir(parents=True, exist_ok=True)
+    r = run_sweep(sw, out, workers=workers, scheduler=scheduler)
+    typer.echo(f"{r['points']} points: {r['skipped']} already done, {r['ran']} ran, "
+               f"{r['failed']} failed")
+    for k, e in r["failures"].items():
+        typer.echo(f"  failed {k}: {e}  (see {out / 'failed' / (k + '.json')})")
+    typer.echo(f"wrote {out / 'results.nc'}")
+    if r["failed"]:
+        sys.exit(1)
+
+
+@app.command()
 def resume(run_dir: Path = typer.Argument(..., metavar="DIR", help="A run folder with checkpoints.")):
     """Continue an interrupted run from DIR/checkpoints/ to the same result."""
     from .driver import CHECKPOINT, resume_state
