@@ -105,3 +105,23 @@ def test_unattached_block_lands_bounces_and_leaves():
     t_end_contact = ts[np.argmax(J >= 0.999 * J[-1])]
     assert abs((t_end_contact - t_land) / T - 1.0) < 0.05
     assert S.momentum(st)[1] == pytest.approx(Mtot * v, rel=0.03)  # leaves at +v (P = J − M v)
+
+
+def test_fig11_transmitted_impulse_falls_from_2_to_1_with_tau_bar_unattached_and_is_1_attached():
+    # paper Fig. 11 with the pulse in place of the sand: unattached I_t/I_0 ~ 2 for tau_bar < 1,
+    # ~ 1 for tau_bar > 10, monotone between; attached: the time average of I_t is I_0 throughout
+    unatt, att = [], []
+    for cbH in (20, 5, 2, 0.4):
+        spec = block_spec(cbH, "unattached")
+        cb = spec.target.block_thickness(spec.sand)
+        tau = spec.sand.eps_s * spec.sand.height / spec.sand.velocity
+        _, _, r = run_block(cbH, "unattached", t_end=max(tau + 8 * cb / c_p(), 2 * tau), sample_every=10)
+        unatt.append(r.history["I_t"][-1] / spec.sand.I0)
+        T = 4 * cb / c_p()
+        _, _, r = run_block(cbH, "attached", t_end=tau + 12 * T, sample_every=10)
+        h = r.history
+        w = (h["t"] > tau + T) & (h["t"] <= tau + 11 * T)
+        att.append(h["I_t"][w].mean() / spec.sand.I0)
+    assert all(a > b for a, b in zip(unatt, unatt[1:])), unatt
+    assert unatt[0] > 1.95 and unatt[-1] < 1.05
+    assert np.allclose(att, 1.0, atol=0.02), att
