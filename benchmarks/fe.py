@@ -7,13 +7,14 @@ under the pulse load p_0, so the foam yields while it is timed. Both kernels do 
 per step: lumped-mass central difference with the supports, the mid-step velocity gradient, the
 Hughes–Winget rotation, the elastic predictor, the foam's implicit over-stress return (NumPy: a
 fixed 3 Gauss–Seidel sweeps, vectorised with masks) and the internal forces (NumPy: np.bincount
-scatter). Single core (NUMBA_NUM_THREADS=1). The last stdout line is JSON; it never asserts a time.
+scatter). Single core (NUMBA_NUM_THREADS=1); each kernel's best of ``--repeats`` timings. The last stdout line is JSON; it never asserts a time.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import platform
 import sys
@@ -147,6 +148,7 @@ def main(argv=None) -> int:
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--steps", type=int, default=2000)
     ap.add_argument("--numpy-steps", type=int, default=200)
+    ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--preset", default="G-III")
     ap.add_argument("--lateral-size", type=float, default=None)
     a = ap.parse_args(argv)
@@ -158,25 +160,29 @@ def main(argv=None) -> int:
     f = spec.sand.p0 * pressure_weights(model.mesh)
     ne = model.mesh.n_elements
 
-    # numba: compile, then time
+    # numba: compile, then time (best of `repeats`: the machine may be shared)
     st = S.init_state(model)
     S.step(model, st, dt, f, 5)
     st = S.init_state(model)
-    t0 = time.perf_counter()
-    S.step(model, st, dt, f, a.steps)
-    t_nb = time.perf_counter() - t0
+    t_nb = math.inf
+    for _ in range(a.repeats):
+        t0 = time.perf_counter()
+        S.step(model, st, dt, f, a.steps)
+        t_nb = min(t_nb, time.perf_counter() - t0)
     nb_rate = ne * a.steps / t_nb
 
-    # the NumPy kernel on the same mesh, from the same start
+    # the NumPy kernel on the same mesh, from the same start, best of `repeats` too
     st2 = S.init_state(model)
     npk = NumpyCST(model, st2)
     npk.step(dt, f)
-    st2 = S.init_state(model)
-    npk = NumpyCST(model, st2)
-    t0 = time.perf_counter()
-    for _ in range(a.numpy_steps):
-        npk.step(dt, f)
-    t_np = time.perf_counter() - t0
+    t_np = math.inf
+    for _ in range(a.repeats):
+        st2 = S.init_state(model)
+        npk = NumpyCST(model, st2)
+        t0 = time.perf_counter()
+        for _ in range(a.numpy_steps):
+            npk.step(dt, f)
+        t_np = min(t_np, time.perf_counter() - t0)
     np_rate = ne * a.numpy_steps / t_np
 
     # same physics: both kernels from rest for numpy_steps steps
@@ -193,6 +199,7 @@ def main(argv=None) -> int:
         "dt": dt,
         "dt_fe_stable": lim,
         "steps": a.steps,
+        "repeats": a.repeats,
         "element_steps_per_s": nb_rate,
         "numpy_steps": a.numpy_steps,
         "numpy_element_steps_per_s": np_rate,
