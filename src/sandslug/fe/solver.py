@@ -61,14 +61,14 @@ N_ACC = 24
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
-def _flow(se, ep, Cii, kd, Y0, epsD, H, hard):
+def _flow(se, ep, ik, ikH, Y0, epsD, H, hard):
     """Backward-Euler over-stress flow of one component (Eq. 3.9), given its stress ``se``
     with no plastic increment of its own this step: the signed increment Δε^p.
 
     |σ| − C_ii λ − Y(ε^p + Δε^p) = (η/dt) λ, λ = |Δε^p|, Y piecewise linear (hardening H beyond
-    the compressive plastic strain ε_D when ``hard``)."""
+    the compressive plastic strain ε_D when ``hard``). ``ik`` = 1/(C_ii + η/dt),
+    ``ikH`` = 1/(C_ii + η/dt + H) (per material, precomputed: no division here)."""
     a = abs(se)
-    k = Cii + kd
     if hard and se < 0.0:
         kap = -ep
         if kap > epsD:
@@ -78,18 +78,33 @@ def _flow(se, ep, Cii, kd, Y0, epsD, H, hard):
         if a <= Ycur:
             return 0.0
         if kap >= epsD:
-            lam = (a - Ycur) / (k + H)
+            lam = (a - Ycur) * ikH
         else:
-            lam = (a - Y0) / k
+            lam = (a - Y0) * ik
             if kap + lam > epsD:
-                lam = (a - Y0 + H * (epsD - kap)) / (k + H)
+                lam = (a - Y0 + H * (epsD - kap)) * ikH
         return -lam
+    if a <= Y0:
+        return 0.0
+    lam = (a - Y0) * ik
+    if se > 0.0:
+        return lam
+    return -lam
     if a <= Y0:
         return 0.0
     lam = (a - Y0) / k
     if se > 0.0:
         return lam
     return -lam
+
+
+@nb.njit(cache=True, inline="always")
+def _yields(t11, t22, t33, t12, ep2, Y0, epsD, H):
+    """Whether any component of the elastic trial stress exceeds its strength (Eq. 3.9)."""
+    Y2 = Y0
+    if t22 < 0.0 and -ep2 > epsD:
+        Y2 = Y0 + H * (-ep2 - epsD)
+    return abs(t11) > Y0 or abs(t22) > Y2 or abs(t33) > Y0 or abs(t12) > Y0
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -103,11 +118,20 @@ def _advance(x, v, m, f_int, f_ext, tri, mat, mtab, area0, sig, epsp,
     # per-material constants (once per call, not per step)
     lam_m = np.empty(nm)
     mu_m = np.empty(nm)
+    ikn_m = np.empty(nm)  # 1/(C_nn + η/dt), 1/(C_nn + η/dt + H_t), 1/(μ + η/dt): the foam's
+    iknh_m = np.empty(nm)  # backward-Euler denominators, constant over the call
+    iks_m = np.empty(nm)
+    kd_m = np.empty(nm)
     for k in range(nm):
         E = mtab[k, 1]
         nu = mtab[k, 2]
         lam_m[k] = E * nu / ((1.0 + nu) * (1.0 - 2.0 * nu))
         mu_m[k] = E / (2.0 * (1.0 + nu))
+        kd = mtab[k, 7] / dt
+        kd_m[k] = kd
+        ikn_m[k] = 1.0 / (lam_m[k] + 2.0 * mu_m[k] + kd)
+        iknh_m[k] = 1.0 / (lam_m[k] + 2.0 * mu_m[k] + kd + mtab[k, 6])
+        iks_m[k] = 1.0 / (mu_m[k] + kd)
     half = 0.5 * dt
     for step in range(nsteps):
         # ---- nodes: velocities, supports, positions ------------------------------------------
@@ -269,7 +293,8 @@ def _advance(x, v, m, f_int, f_ext, tri, mat, mtab, area0, sig, epsp,
             if not (a2 > 0.0):
                 acc[A_BAD] = e
                 return 1
-            if mtab[k, 3] == 1.0:
+            if mtab[k, 3] == 1.0 and _yields(t11, t22, t33, t12, epsp[e, 1], mtab[k, 4],
+                                             mtab[k, 5], mtab[k, 6]):
                 # foam: decoupled over-stress plasticity (3.9), implicit per component, the normal
                 # components coupled through the isotropic elasticity (3.11): Gauss–Seidel on the
                 # convex backward-Euler problem (converges: C is diagonally dominant for ν_c < 1/3
@@ -277,8 +302,9 @@ def _advance(x, v, m, f_int, f_ext, tri, mat, mtab, area0, sig, epsp,
                 Y0 = mtab[k, 4]
                 epsD = mtab[k, 5]
                 H = mtab[k, 6]
-                kd = mtab[k, 7] / dt
-                Cn = lam + 2.0 * mu
+                kd = kd_m[k]
+                ik = ikn_m[k]
+                ikH = iknh_m[k]
                 e1 = epsp[e, 0]
                 e2 = epsp[e, 1]
                 e3 = epsp[e, 2]
@@ -286,16 +312,18 @@ def _advance(x, v, m, f_int, f_ext, tri, mat, mtab, area0, sig, epsp,
                 p2 = 0.0
                 p3 = 0.0
                 for it in range(60):
-                    q1 = _flow(t11 - lam * (p2 + p3), e1, Cn, kd, Y0, epsD, H, False)
-                    q2 = _flow(t22 - lam * (q1 + p3), e2, Cn, kd, Y0, epsD, H, True)
-                    q3 = _flow(t33 - lam * (q1 + q2), e3, Cn, kd, Y0, epsD, H, False)
+                    q1 = _flow(t11 - lam * (p2 + p3), e1, ik, ikH, Y0, epsD, H, False)
+                    q2 = _flow(t22 - lam * (q1 + p3), e2, ik, ikH, Y0, epsD, H, True)
+                    q3 = _flow(t33 - lam * (q1 + q2), e3, ik, ikH, Y0, epsD, H, False)
                     ch = abs(q1 - p1) + abs(q2 - p2) + abs(q3 - p3)
                     p1 = q1
                     p2 = q2
                     p3 = q3
                     if ch <= 1e-15 + 1e-13 * (abs(p1) + abs(p2) + abs(p3)):
                         break
-                pg = _flow(t12, epsp[e, 3], mu, kd, Y0, epsD, H, False)
+                    if q1 == 0.0 and q3 == 0.0 and abs(t11 - lam * q2) <= Y0:
+                        break  # only component 2 flows: q2 is exact and 1, 3 stay elastic
+                pg = _flow(t12, epsp[e, 3], iks_m[k], iks_m[k], Y0, epsD, H, False)
                 ptr = p1 + p2 + p3
                 t11 -= lam * ptr + 2.0 * mu * p1
                 t22 -= lam * ptr + 2.0 * mu * p2
