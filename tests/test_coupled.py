@@ -100,15 +100,17 @@ def test_kill_9_then_resume_reproduces_the_history(tmp_path, cli):
 
 def test_sigterm_checkpoints_and_exits_cleanly(tmp_path):
     spec = tmp_path / "s.toml"
-    spec.write_text('base = "G-III"\n[sand]\nwidth = 2e-3\n[run]\nt_end_bar = 3.0\n')
+    # attached: it cannot stop early, so the signal finds it inside the time loop
+    spec.write_text('base = "G-III"\n[sand]\nwidth = 2e-3\n[target]\nattachment = "attached"\n'
+                    '[run]\nt_end_bar = 200.0\n')
     out = tmp_path / "c"
     p = subprocess.Popen([sys.executable, "-m", "sandslug.cli", "simulate", str(spec), "--out",
                           str(out), "--checkpoint-every", "100000"], stdout=subprocess.PIPE,
                          stderr=subprocess.PIPE, text=True)
     t0 = time.time()
-    while not (out / "spec.json").exists() and time.time() - t0 < 60:
-        time.sleep(0.05)
-    time.sleep(2.0)
+    while not (out / "checkpoints").exists() and time.time() - t0 < 120:
+        time.sleep(0.05)  # the folder appears just before the time loop starts
+    time.sleep(1.0)
     p.send_signal(signal.SIGTERM)
     _, err = p.communicate(timeout=60)
     assert p.returncode == 130

@@ -350,8 +350,16 @@ def demo(
         typer.echo(f"  {f}")
 
 
+def _sigterm_as_interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
 def main(argv: Optional[list] = None) -> None:
     """Console entry point: one-line errors, exit codes 2 (bad input) and 3 (blow-up)."""
+    import signal
+
+    # outside the time loop (which checkpoints first) SIGTERM ends the command like Ctrl-C
+    signal.signal(signal.SIGTERM, _sigterm_as_interrupt)
     try:
         rv = app(args=argv, prog_name="sandslug", standalone_mode=False)
     except SandslugError as e:
@@ -373,6 +381,8 @@ def main(argv: Optional[list] = None) -> None:
     except (*_ABORT, KeyboardInterrupt):
         print("error: interrupted", file=sys.stderr)
         sys.exit(130)
+    if rv == 130:  # typer turns a KeyboardInterrupt (or our SIGTERM) into Exit(130)
+        print("error: interrupted", file=sys.stderr)
     sys.exit(rv if isinstance(rv, int) else 0)
 
 

@@ -29,8 +29,12 @@ import math
 from pathlib import Path
 
 import numpy as np
+from numba import njit
 
 from .coupling import surface_forces
+from .dem.contact import LATERAL_PERIODIC
+from .dem.integrate import compute_forces, drift, half_kick, wrap_periodic
+from .dem.neighbours import build_pairs, displacement_halfdiag
 from .dem.packing import make_slug
 from .dem.rigid import default_dt
 from .dem.state import ContactModel, DemSystem
@@ -38,11 +42,54 @@ from .errors import BlowUpError, SandslugError
 from .fe import materials as M
 from .fe import solver as S
 from .fe.pulse import build_model, core_compression
+from .fe.solver import _advance, _critical_dt
 from .result import Frame, Progress, SimResult
 from .spec import Spec
 
 DEFAULT_SAMPLES = 2000
-DETACH_CHECK_EVERY = 100  # steps between checks of the detachment criterion
+CHECK_EVERY = 100  # steps between checks of detachment and of the FE stability limit
+DT_HYSTERESIS = 0.05  # change dt only when the limit moved by more than this fraction
+DEFAULT_LATERAL = 1e-3  # m: coupled default lateral element size (5 D; docs/validation.md)
+
+
+@njit(cache=True)
+def _coupled_steps(nsteps, dt, dt_fe_first, x, v, w, f, tq, r, m, inertia, x_ref, pi, pj, xi,
+                   xiw, J, fwall, kn, ks, beta, mu, mu_w, mu_lat, lateral, width, skin,
+                   xs_hist, top, mu_plate, f_ext, cout, fx, fv, fm, f_int, tri, mat, mtab, area0,
+                   sig, epsp, fix1, bottom, drive, v_drive, acc):
+    """``nsteps`` coupled steps in one kernel (module docstring, steps 1–4).
+
+    ``dt_fe_first``: the structure's first step uses ½(dt_old + dt) after a change of dt, so that
+    it receives exactly the impulse the discs' two half kicks gave (momentum stays exact).
+    Returns (pi, pj, xi, rebuilds, steps done, rc of the FE, dashpot work).
+    """
+    periodic = lateral == LATERAL_PERIODIC
+    rebuilds = 0
+    damp = 0.0
+    done = 0
+    rc = 0
+    for k in range(nsteps):
+        half_kick(v, w, f, tq, m, inertia, dt, J, fwall)
+        drift(x, v, dt)
+        if displacement_halfdiag(x, x_ref) > 0.5 * skin:
+            if periodic:
+                wrap_periodic(x, width)
+            pi, pj, xi = build_pairs(x, r, skin, periodic, width, pi, pj, xi)
+            x_ref[:, :] = x
+            rebuilds += 1
+        rc = _advance(fx, fv, fm, f_int, f_ext, tri, mat, mtab, area0, sig, epsp, fix1, bottom,
+                      drive, v_drive, dt_fe_first if k == 0 else dt, 1, acc)
+        compute_forces(x, v, w, r, m, pi, pj, xi, xiw, kn, ks, beta, mu, mu_w, mu_lat, False, 0.0,
+                       lateral, width, np.inf, dt, f, tq, fwall)
+        f_ext[:, :] = 0.0
+        surface_forces(x, v, w, r, m, xs_hist, top, fx, fv, kn, ks, beta, mu_plate, dt, f, tq,
+                       f_ext, cout)
+        half_kick(v, w, f, tq, m, inertia, dt, J, fwall)
+        damp += cout[3] * dt
+        done += 1
+        if rc != 0:
+            break
+    return pi, pj, xi, rebuilds, done, rc, damp
 
 # the DemSystem attributes that continue a run bit for bit
 _DEM_ARRAYS = ("x", "v", "w", "f", "tq", "J", "fwall", "xiw", "pi", "pj", "xi", "x_ref")
@@ -79,16 +126,23 @@ class CoupledStepper:
                                 f"{spec.target.kind!r}", "kind")
         self.spec = spec
         sand = spec.sand
-        self.model = build_model(spec)
+        ls = spec.target.lateral_size
+        if ls is None:
+            ls = min(sand.width, DEFAULT_LATERAL)
+        self.model = build_model(spec, lateral_size=ls)
         self.fe = S.init_state(self.model)
         mesh = self.model.mesh
         self.W = mesh.width
         self.top = np.ascontiguousarray(mesh.top_nodes, dtype=np.int64)
         slug = make_slug(sand, y0=mesh.height)  # the front touches the surface at t = 0
         self.rho_bar_achieved = slug.rho_bar
-        dt_dem, self.t_e = default_dt(spec)
-        self.dt_fe_stable = S.stable_dt(mesh, self.model.mtab)
-        if spec.run.dt is not None:
+        self.dt_dem, self.t_e = default_dt(spec)
+        self.fe_safety = spec.run.fe_safety
+        # the limit of the mesh as it is; it is re-evaluated every CHECK_EVERY steps as the core
+        # crushes (an element crushed by ε has its limit × ~√(1 − ε))
+        self.dt_fe_stable = S.stable_dt(mesh, self.model.mtab, compressed=False)
+        self.fixed_dt = spec.run.dt is not None
+        if self.fixed_dt:
             if spec.run.dt > self.dt_fe_stable:
                 raise SandslugError(
                     f"run.dt = {spec.run.dt:.4g} s exceeds the FE stability limit "
@@ -96,15 +150,13 @@ class CoupledStepper:
                     "it out)", "run.dt")
             self.dt = float(spec.run.dt)
         else:
-            self.dt = min(dt_dem, spec.run.fe_safety * self.dt_fe_stable)
-        self.dt_alone = max(self.dt, spec.run.fe_safety * self.dt_fe_stable)
+            self.dt = min(self.dt_dem, self.fe_safety * self.dt_fe_stable)
+        self.dt_min = self.dt
+        self.dt_first = self.dt
         cm = ContactModel.from_sand(sand)
         self.cm = cm
         self.mu_w = cm.wall_friction  # discs against the plate
-        # the DEM's own walls here are only the lateral ones (no target): their friction
-        lat = ContactModel(kn=cm.kn, restitution=cm.restitution, friction=cm.friction,
-                           wall_friction=sand.lateral_friction, stiffness_ratio=cm.stiffness_ratio)
-        self.dem = DemSystem(x=slug.x, v=slug.v, r=slug.r, m=slug.m, model=lat, dt=self.dt,
+        self.dem = DemSystem(x=slug.x, v=slug.v, r=slug.r, m=slug.m, model=cm, dt=self.dt,
                              width=sand.width, lateral=sand.lateral, has_target=False)
         self.xs_hist = np.zeros(self.dem.n)
         self.f_ext = np.zeros((mesh.n_nodes, 2))
@@ -131,36 +183,72 @@ class CoupledStepper:
                        self.cm.kn, self.cm.ks, self.cm.beta, self.mu_w, self.dt, d.f, d.tq,
                        self.f_ext, self.cout)
 
-    def _step(self) -> None:
-        d = self.dem
-        d.begin_step()
-        S.step(self.model, self.fe, self.dt, self.f_ext, 1)
-        d.compute_forces()
-        self._couple()
-        d.end_step()
-        self.damping_work += self.cout[3] * self.dt
-        self.n_steps += 1
-        self.t += self.dt
+    def _kernel(self, n: int) -> None:
+        d, fe, md, mod = self.dem, self.fe, self.dem.model, self.model
+        sp = mod.supports
+        (d.pi, d.pj, d.xi, nreb, done, rc, damp) = _coupled_steps(
+            int(n), float(self.dt), float(self.dt_first), d.x, d.v, d.w, d.f, d.tq, d.r, d.m,
+            d.inertia, d.x_ref, d.pi, d.pj, d.xi, d.xiw, d.J, d.fwall, md.kn, md.ks, md.beta,
+            md.friction, md.wall_friction, md.mu_lateral, d._lat, float(d.width), float(d.skin),
+            self.xs_hist, self.top, self.mu_w, self.f_ext, self.cout, fe.x, fe.v, fe.m, fe.f_int,
+            mod.mesh.tri, mod.mesh.mat, mod.mtab, fe.area0, fe.sig, fe.epsp, sp.fix1, sp.bottom,
+            sp.drive, float(sp.v_drive), fe.acc)
+        self.dt_first = self.dt
+        d.n_rebuilds += nreb
+        d.n_steps += done
+        d.t += done * self.dt
+        fe.n_steps += done
+        fe.t += done * self.dt
+        self.damping_work += damp
+        self.n_steps += done
+        self.t += done * self.dt
+        if rc != 0:
+            self._fe_blowup()
+
+    def _fe_blowup(self):
+        fe, mesh = self.fe, self.model.mesh
+        bad = int(fe.acc[S.A_BAD])
+        if bad >= 0:
+            c = fe.x[mesh.tri[bad]].mean(axis=0)
+            raise BlowUpError(f"FE element {bad} inverted (J <= 0) at x = ({c[0]:.6g}, "
+                              f"{c[1]:.6g}) m, t = {self.t:.6g} s (dt = {self.dt:.3g} s)")
+        raise BlowUpError(f"FE solution is NaN/inf at node {-bad - 2}, t = {self.t:.6g} s "
+                          f"(dt = {self.dt:.3g} s)")
+
+    def _adapt_dt(self, limit_to: float) -> None:
+        """dt = min(limit_to, fe_safety × the FE limit of the current mesh), with hysteresis."""
+        if self.fixed_dt:
+            return
+        fe, mesh = self.fe, self.model.mesh
+        lim = float(_critical_dt(fe.x, mesh.tri, mesh.mat, self.model.mtab, fe.area0, 0.0))
+        if lim <= 0.0:
+            self._fe_blowup()
+        new = min(limit_to, self.fe_safety * lim)
+        # change when the target moved by more than the hysteresis, and always when the current
+        # step has come within 10 % of the limit itself
+        if abs(new / self.dt - 1.0) > DT_HYSTERESIS or self.dt > 0.9 * lim:
+            self.dt_first = 0.5 * (self.dt + new)
+            self.dt = new
+            self.dem.dt = new
+            self.dt_min = min(self.dt_min, new)
 
     def advance(self, n_max: int, t_stop: float) -> None:
         while n_max > 0 and self.t < t_stop:
-            if self.detached:
-                n = min(n_max, int(math.ceil((t_stop - self.t) / self.dt_alone - 1e-9)))
-                n = max(n, 1)
-                S.step(self.model, self.fe, self.dt_alone, None, n)
-                self.n_steps += n
-                self.t += n * self.dt_alone
-                n_max -= n
-                continue
             n = min(n_max, int(math.ceil((t_stop - self.t) / self.dt - 1e-9)),
-                    DETACH_CHECK_EVERY - self.n_steps % DETACH_CHECK_EVERY)
+                    CHECK_EVERY - self.n_steps % CHECK_EVERY)
             n = max(n, 1)
-            for _ in range(n):
-                self._step()
+            if self.detached:
+                S.step(self.model, self.fe, self.dt, None, n)
+                self.n_steps += n
+                self.t += n * self.dt
+            else:
+                self._kernel(n)
             n_max -= n
-            if self.n_steps % DETACH_CHECK_EVERY == 0 and self._sand_gone():
-                self.detached = True
-                self.t_detached = self.t
+            if self.n_steps % CHECK_EVERY == 0:
+                if not self.detached and self._sand_gone():
+                    self.detached = True
+                    self.t_detached = self.t
+                self._adapt_dt(np.inf if self.detached else self.dt_dem)
 
     def _sand_gone(self) -> bool:
         if self.cout[2] > 0 or self.t < self.spec.sand.eps_s * self.spec.sand.time_unit:
@@ -267,7 +355,9 @@ class CoupledStepper:
             "n_nodes": int(self.model.mesh.n_nodes),
             "n_steps": int(self.n_steps),
             "dt": float(self.dt),
-            "dt_after_detachment": float(self.dt_alone),
+            "dt_min": float(self.dt_min),
+            "dt_final": float(self.dt),
+            "dt_dem": float(self.dt_dem),
             "dt_fe_stable": float(self.dt_fe_stable),
             "t_e": float(self.t_e),
             "t_detached": float(self.t_detached),
@@ -287,7 +377,8 @@ class CoupledStepper:
         st["scalars"] = np.array([self.t, self.n_steps, float(self.detached), self.t_detached,
                                   self.dem.t, self.dem.n_steps, self.dem.n_rebuilds, self.fe.t,
                                   self.fe.n_steps, self._last["t"], self._last["It"],
-                                  self.max_mom_err, self.damping_work], dtype=float)
+                                  self.max_mom_err, self.damping_work, self.dt, self.dt_first,
+                                  self.dt_min], dtype=float)
         return st
 
     def restore(self, st: dict) -> None:
@@ -305,6 +396,8 @@ class CoupledStepper:
         self.fe.t, self.fe.n_steps = float(s[7]), int(s[8])
         self._last = {"t": float(s[9]), "It": float(s[10])}
         self.max_mom_err, self.damping_work = float(s[11]), float(s[12])
+        self.dt, self.dt_first, self.dt_min = float(s[13]), float(s[14]), float(s[15])
+        self.dem.dt = self.dt
 
 
 def run_coupled(spec: Spec, progress: Progress = None, out: Path | None = None,
