@@ -48,7 +48,7 @@ def test_results_equal_individual_runs_and_failures_are_recorded(tmp_path):
     assert r["points"] == 5 and r["failed"] == 1 and r["ran"] == 4
     bad = point_key(sw.specs[-1])
     rec = json.loads((tmp_path / "out" / "failed" / f"{bad}.json").read_text())
-    assert "BlowUpError" in rec["error"]
+    assert "stability limit" in rec["error"]  # refused, recorded, the others ran
     ds = xr.open_dataset(tmp_path / "out" / "results.nc", engine="h5netcdf")
     assert np.isnan(ds.I_t_max_over_I0.values[-1])
     # the point of seed 2 against a direct run of the same spec

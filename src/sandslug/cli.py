@@ -354,9 +354,16 @@ def _sigterm_as_interrupt(signum, frame):
     raise KeyboardInterrupt
 
 
+def _one_line_warning(message, category, filename, lineno, file=None, line=None):
+    print(f"warning: {message}", file=sys.stderr)
+
+
 def main(argv: Optional[list] = None) -> None:
     """Console entry point: one-line errors, exit codes 2 (bad input) and 3 (blow-up)."""
     import signal
+    import warnings
+
+    warnings.showwarning = _one_line_warning
 
     # outside the time loop (which checkpoints first) SIGTERM ends the command like Ctrl-C
     signal.signal(signal.SIGTERM, _sigterm_as_interrupt)

@@ -31,6 +31,7 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
+from .checks import unsafe_dt_allowed
 from .coupling import surface_forces
 from .dem.contact import LATERAL_PERIODIC
 from .dem.integrate import compute_forces, drift, half_kick, wrap_periodic
@@ -49,7 +50,6 @@ from .spec import Spec
 DEFAULT_SAMPLES = 2000
 CHECK_EVERY = 100  # steps between checks of detachment and of the FE stability limit
 DT_HYSTERESIS = 0.05  # change dt only when the limit moved by more than this fraction
-DEFAULT_LATERAL = 1e-3  # m: coupled default lateral element size (5 D; docs/validation.md)
 
 
 @njit(cache=True)
@@ -126,10 +126,7 @@ class CoupledStepper:
                                 f"{spec.target.kind!r}", "kind")
         self.spec = spec
         sand = spec.sand
-        ls = spec.target.lateral_size
-        if ls is None:
-            ls = min(sand.width, DEFAULT_LATERAL)
-        self.model = build_model(spec, lateral_size=ls)
+        self.model = build_model(spec)
         self.fe = S.init_state(self.model)
         mesh = self.model.mesh
         self.W = mesh.width
@@ -143,7 +140,7 @@ class CoupledStepper:
         self.dt_fe_stable = S.stable_dt(mesh, self.model.mtab, compressed=False)
         self.fixed_dt = spec.run.dt is not None
         if self.fixed_dt:
-            if spec.run.dt > self.dt_fe_stable:
+            if spec.run.dt > self.dt_fe_stable and not unsafe_dt_allowed():
                 raise SandslugError(
                     f"run.dt = {spec.run.dt:.4g} s exceeds the FE stability limit "
                     f"{self.dt_fe_stable:.4g} s (give run.dt <= {self.dt_fe_stable:.4g} or leave "

@@ -16,6 +16,9 @@ def run(spec: Spec, progress: Progress = None, out=None, frame_sink=None,
     """Run ``spec``. ``out``: the run's folder (coupled runs keep their checkpoints there);
     ``frame_sink(frame, k)``: receives snapshots as they are taken; ``resume``: a checkpoint
     (``{"state", "history", "meta"}``) to continue from (coupled runs)."""
+    from .checks import check_run
+
+    check_run(spec)
     kind, load = spec.target.kind, spec.run.load
     if load == "pulse":
         if kind == "rigid":

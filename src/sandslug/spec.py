@@ -193,7 +193,7 @@ class TargetSpec(_Section):
     face_thickness: Optional[float] = None  # h, m
     core_thickness: Optional[float] = None  # c, m
     core_density: Optional[float] = None  # ρ_c
-    core_strength: Optional[float] = None  # σ_c
+    core_strength: Optional[float] = None  # σ_c, > 0
     core_modulus: float = P.E_CORE
     core_poisson: float = P.NU_CORE
     eps_D: float = P.EPS_D
@@ -203,7 +203,7 @@ class TargetSpec(_Section):
     face_layers: int = 5  # h/5
     core_layers: int = 40  # c/40
     block_layers: int = 40  # c_b/40
-    lateral_size: Optional[float] = None  # m; None: the engine's default (≈ D/2)
+    lateral_size: Optional[float] = None  # m; None: 5 D, or the thinnest row if coarser, ≤ W
 
     @field_validator("density", "modulus", "thickness", "cb_over_H", "H_bar", "psi", "m_bar",
                      "face_thickness", "core_thickness", "core_density", "core_modulus",
@@ -212,7 +212,14 @@ class TargetSpec(_Section):
     def _pos(cls, v, info):
         return _positive(info.field_name, v)
 
-    @field_validator("sigma_bar", "core_strength")
+    @field_validator("core_strength")
+    @classmethod
+    def _strength(cls, v):
+        if v is not None and (not math.isfinite(v) or v <= 0):
+            raise ValueError(f"must be a finite number > 0, got {v!r}")
+        return v
+
+    @field_validator("sigma_bar")
     @classmethod
     def _nonneg(cls, v):
         if v is not None and (not math.isfinite(v) or v < 0):
@@ -242,6 +249,11 @@ class TargetSpec(_Section):
 
     @model_validator(mode="after")
     def _consistent(self):
+        if self.hardening_modulus is not None and self.hardening_modulus >= self.core_modulus:
+            raise ValueError(
+                f"hardening_modulus = {self.hardening_modulus!r} (E_t, the tangent beyond eps_D) "
+                f"must be below core_modulus = {self.core_modulus!r}; for a nearly elastic "
+                "densified core give a value close to core_modulus")
         if self.kind == "block":
             if (self.thickness is None) == (self.cb_over_H is None):
                 raise ValueError("a block needs exactly one of thickness or cb_over_H")

@@ -203,7 +203,13 @@ def run_rigid_target(spec: Spec, progress: Progress = None, frames: int | None =
     while s.n_steps < n_total:
         k = min(every, n_total - s.n_steps)
         s.advance(k)
-        cols["max_overlap_over_r"].append(_check(s, spec))
+        try:
+            cols["max_overlap_over_r"].append(_check(s, spec))
+        except BlowUpError as err:  # keep what the run produced up to here
+            n = len(cols["t"])
+            err.history = {"t": cols["t"], "p_f": cols["p_f_inst"], "p_t": cols["p_f_inst"],
+                           "I_t": cols["I_t"], "eps_c": [0.0] * n}
+            raise
         sample()
         if frame_every and s.n_steps % frame_every < k:
             frame()

@@ -33,15 +33,21 @@ def layers_for(spec) -> list[Layer]:
     raise SandslugError(f"target.kind = {t.kind!r} has no FE model; valid: block, plate", "target.kind")
 
 
-def default_lateral_size(spec) -> float:
-    """The lateral element size when ``target.lateral_size`` is None.
+DEFAULT_LATERAL_DIAMETERS = 5.0
 
-    Never finer than D/2 (the load's lateral scale is the disc diameter); as coarse as the thinnest
-    layer's elements (square elements there), so thick blocks stay cheap; at most W.
+
+def default_lateral_size(spec) -> float:
+    """The lateral element size when ``target.lateral_size`` is None: the same for pulses and
+    coupled runs.
+
+    The problem is quasi-1D (u_1 = 0 on both sides, a laterally uniform slug), so the elements need
+    not resolve single discs: 5 D (1 mm for D = 200 µm), or the thinnest layer's row thickness if
+    coarser (square elements there, so thick blocks stay cheap), at most W. Halving it moves
+    ε_c, p_t and I_t by < 1 % (tests/test_fe_core.py, docs/validation.md).
     """
     ls = layers_for(spec)
     thinnest = min(ly.thickness / ly.rows for ly in ls)
-    return min(spec.sand.width, max(0.5 * spec.sand.diameter, thinnest))
+    return min(spec.sand.width, max(DEFAULT_LATERAL_DIAMETERS * spec.sand.diameter, thinnest))
 
 
 def materials_for(spec) -> list[M.Material]:
@@ -104,7 +110,9 @@ def resolve_dt(spec, model: S.FEModel) -> tuple[float, float]:
     ``fe_safety`` × the limit."""
     lim = S.stable_dt(model.mesh, model.mtab)
     if spec.run.dt is not None:
-        if spec.run.dt > lim:
+        from ..checks import unsafe_dt_allowed
+
+        if spec.run.dt > lim and not unsafe_dt_allowed():
             raise SandslugError(
                 f"run.dt = {spec.run.dt:.4g} s exceeds the FE stability limit {lim:.4g} s "
                 f"(give run.dt <= {lim:.4g} or leave it out)", "run.dt")
