@@ -312,6 +312,26 @@ def sweep(
 
 
 @app.command()
+def reproduce(
+    figs: Optional[List[str]] = typer.Argument(None, metavar="[FIG ...|all]",
+                                               help="figures, e.g. 5a 6a 11 17 (default: all)"),
+    out: Path = OutOpt,
+    quick: bool = typer.Option(False, "--quick", help="reduced set: fewer points, narrower W"),
+    workers: int = typer.Option(2, "--workers", help="local Dask workers for the coupled runs"),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="a Dask scheduler"),
+):
+    """Recompute the paper's figures into DIR (PNG + NetCDF) and DIR/report.html."""
+    from .reproduce import reproduce as _reproduce
+
+    if workers < 0:
+        raise SandslugError(f"--workers {workers} must be >= 0", "workers")
+    out.mkdir(parents=True, exist_ok=True)
+    files = _reproduce(list(figs or ["all"]), out, quick=quick, workers=workers,
+                       scheduler=scheduler)
+    typer.echo(f"wrote {len(files)} files; open {out / 'report.html'}")
+
+
+@app.command()
 def resume(run_dir: Path = typer.Argument(..., metavar="DIR", help="A run folder with checkpoints.")):
     """Continue an interrupted run from DIR/checkpoints/ to the same result."""
     from .driver import CHECKPOINT, resume_state
