@@ -184,3 +184,16 @@ def test_random_specs_raise_only_typed_errors(base, sections):
             sp.target.plate(sp.sand).groups()
     except SandslugError as e:
         assert "\n" not in str(e)
+
+
+def test_same_spec_and_seed_give_byte_identical_histories(cli, tmp_path):
+    f = tmp_path / "s.toml"
+    f.write_text('base = "G-III"\n[sand]\nwidth = 2e-3\nseed = 4\n[run]\nt_end_bar = 0.4\n')
+    a = cli("simulate", f, "--out", tmp_path / "a")
+    b = cli("simulate", f, "--out", tmp_path / "b")
+    assert a.returncode == 0 and b.returncode == 0, a.stderr + b.stderr
+    ha, hb = (tmp_path / "a" / "history.csv").read_bytes(), (tmp_path / "b" / "history.csv").read_bytes()
+    assert ha == hb
+    f.write_text('base = "G-III"\n[sand]\nwidth = 2e-3\nseed = 5\n[run]\nt_end_bar = 0.4\n')
+    c = cli("simulate", f, "--out", tmp_path / "c")
+    assert c.returncode == 0 and (tmp_path / "c" / "history.csv").read_bytes() != ha
