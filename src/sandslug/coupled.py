@@ -150,6 +150,7 @@ class CoupledStepper:
             self.dt = min(self.dt_dem, self.fe_safety * self.dt_fe_stable)
         self.dt_min = self.dt
         self.dt_first = self.dt
+        self.dt_kick = self.dt
         cm = ContactModel.from_sand(sand)
         self.cm = cm
         self.mu_w = cm.wall_friction  # discs against the plate
@@ -191,6 +192,7 @@ class CoupledStepper:
             mod.mesh.tri, mod.mesh.mat, mod.mtab, fe.area0, fe.sig, fe.epsp, sp.fix1, sp.bottom,
             sp.drive, float(sp.v_drive), fe.acc)
         self.dt_first = self.dt
+        self.dt_kick = self.dt  # the discs' last half kick used this dt
         d.n_rebuilds += nreb
         d.n_steps += done
         d.t += done * self.dt
@@ -260,10 +262,11 @@ class CoupledStepper:
 
     # ------------------------------------------------------------------ driver protocol
     def structure_momentum(self) -> float:
-        """Σ m v^{n−½} + ½ dt Σ f_ext^n: the structure's x_2 momentum at t_n."""
+        """Σ m v^{n−½} + ½ dt Σ f_ext^n: the structure's x_2 momentum at t_n (dt: that of the
+        discs' last half kick, which may differ from the next step's after a change of dt)."""
         p = float(np.dot(self.fe.m, self.fe.v[:, 1]))
         if not self.detached:
-            p += 0.5 * self.dt * float(self.f_ext[:, 1].sum())
+            p += 0.5 * self.dt_kick * float(self.f_ext[:, 1].sum())
         return p
 
     def sample(self) -> dict:
@@ -303,11 +306,13 @@ class CoupledStepper:
         }
 
     def permanent_compression(self) -> float:
-        """The core's permanent compression: the area-weighted mean of −ε^p_22 over the core."""
+        """The core's permanent compression Δc/c: the area-weighted mean over the core of the
+        nominal strain 1 − exp(ε^p_22) (the kernel's strains are logarithmic)."""
         if self.foam is None or len(self.foam) == 0:
             return 0.0
         a = self.fe.area0[self.foam]
-        return float(-(self.fe.epsp[self.foam, 1] * a).sum() / a.sum())
+        nominal = -np.expm1(self.fe.epsp[self.foam, 1])
+        return float((nominal * a).sum() / a.sum())
 
     def finished(self) -> bool:
         if not (self.detached and self.unattached):
@@ -375,7 +380,7 @@ class CoupledStepper:
                                   self.dem.t, self.dem.n_steps, self.dem.n_rebuilds, self.fe.t,
                                   self.fe.n_steps, self._last["t"], self._last["It"],
                                   self.max_mom_err, self.damping_work, self.dt, self.dt_first,
-                                  self.dt_min], dtype=float)
+                                  self.dt_min, self.dt_kick], dtype=float)
         return st
 
     def restore(self, st: dict) -> None:
@@ -394,6 +399,7 @@ class CoupledStepper:
         self._last = {"t": float(s[9]), "It": float(s[10])}
         self.max_mom_err, self.damping_work = float(s[11]), float(s[12])
         self.dt, self.dt_first, self.dt_min = float(s[13]), float(s[14]), float(s[15])
+        self.dt_kick = float(s[16])
         self.dem.dt = self.dt
 
 
