@@ -87,16 +87,29 @@ def run_demo(out: Path, quick: bool = False) -> list[Path]:
 
 
 def _coupled(out: Path, quick: bool) -> list[Path]:
-    """Discrete-particle runs, when the engines are installed in this version."""
+    """The coupled runs of the default case: the rigid target and G-III (unattached, with
+    snapshots), G-III's compression overlaid on the lumped curves of Fig. 6a."""
     from .cli import simulate_to
-    from .spec import load_preset
+    from .spec import load_preset, with_overrides
 
     files: list[Path] = []
-    try:
-        import sandslug.dem.rigid  # noqa: F401
-    except ImportError:
-        return files
-    sub = out / "rigid"
-    simulate_to(sub, load_preset("rigid"), overwrite=True, quiet=False)
-    files += [sub / f for f in ("history.csv", "history.nc", "summary.json", "history.png")]
+    std = ("history.csv", "history.nc", "summary.json", "history.png")
+    rigid = load_preset("rigid")
+    g3 = with_overrides(load_preset("G-III"), {"run": {"frames": 4}})
+    if quick:
+        rigid = with_overrides(rigid, {"sand": {"width": 4e-3}})
+        g3 = with_overrides(g3, {"sand": {"width": 4e-3}})
+    for name, sp in (("rigid", rigid), ("G-III", g3)):
+        sub = out / name
+        simulate_to(sub, sp, overwrite=True, quiet=False)
+        files += [sub / f for f in std]
+    files += sorted((out / "G-III" / "frames").glob("*"))
+    # Fig. 6a with the coupled G-III curve
+    import xarray as xr
+
+    with xr.open_dataset(out / "G-III" / "history.nc", engine="h5netcdf") as h:
+        coupled = {"G-III": (h["t_bar"].values, h["eps_c_over_eps_D"].values)}
+    res = {k: solve(**P.REFERENCE_GEOMETRIES[k]) for k in ("G-I", "G-II", "G-III")}
+    png = out / "fig6a_compression.png"
+    plots.compression_histories_figure(res, png, coupled=coupled)
     return files
