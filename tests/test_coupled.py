@@ -116,3 +116,17 @@ def test_sigterm_checkpoints_and_exits_cleanly(tmp_path):
     assert p.returncode == 130
     assert "sandslug resume" in err and "Traceback" not in err
     assert (out / "checkpoints" / "checkpoint.npz").exists()
+
+
+def test_plate_by_dimensions_equals_plate_by_groups():
+    # the same G-III plate given by its groups and by its SI values: the same run, bit for bit
+    sp = narrow("G-III", run={"t_end_bar": 0.3})
+    d = sp.target.plate(sp.sand)
+    dims = with_overrides(sp, {"target": {"sigma_bar": None, "H_bar": None, "psi": None,
+                                          "m_bar": None, "core_thickness": d.c,
+                                          "core_density": d.rho_c, "core_strength": d.sigma_c,
+                                          "face_thickness": d.m_f / sp.target.density}})
+    assert dims.target.sigma_bar is None
+    a, b = run_coupled(sp), run_coupled(dims)
+    assert np.allclose(a.history["eps_c"], b.history["eps_c"], rtol=1e-9, atol=1e-15)
+    assert np.allclose(a.history["I_t"], b.history["I_t"], rtol=1e-9, atol=1e-12)

@@ -277,10 +277,8 @@ def export_lammps(
     if sp.target.kind != "rigid":
         raise SpecError(f"export-lammps writes the rigid-target problem; [target].kind is "
                         f"{sp.target.kind!r}", "kind")
-    try:
-        from .dem.lammps import export_lammps as _export
-    except ImportError:
-        raise SandslugError("the LAMMPS exporter is not available in this version") from None
+    from .dem.lammps import export_lammps as _export
+
     out = prepare_output_dir(out, overwrite, kind="export-lammps")
     files = _export(sp, out)
     typer.echo("wrote " + ", ".join(str(f) for f in (files or [out])))
