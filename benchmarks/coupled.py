@@ -73,7 +73,7 @@ def fractions(spec, n=2000):
     def couple_alone(k):
         _couple_n(k, d.x, d.v, d.w, d.r, d.m, st.xs_hist.copy(), st.top, fe.x, fe.v, md.kn,
                   md.ks, md.beta, st.mu_w, float(st.dt), d.f.copy(), d.tq.copy(),
-                  st.f_ext.copy(), np.zeros(4))
+                  st.f_ext.copy(), np.zeros(5))
 
     def all_together(k):
         s2 = copy.deepcopy(st)

@@ -130,3 +130,18 @@ def test_plate_by_dimensions_equals_plate_by_groups():
     a, b = run_coupled(sp), run_coupled(dims)
     assert np.allclose(a.history["eps_c"], b.history["eps_c"], rtol=1e-9, atol=1e-15)
     assert np.allclose(a.history["I_t"], b.history["I_t"], rtol=1e-9, atol=1e-12)
+
+
+def test_energy_accounting_is_consistent(g3_runs):
+    # the slug's kinetic energy = what remains in discs and structure + core plastic and viscous
+    # work + what the contacts dissipated; the last must be >= the plate-contact dashpots' share
+    sp, r = g3_runs["unattached"]
+    h = r.history
+    diss = h["contact_dissipation"]
+    # dissipation never gives back (to the half-step offset of the FE's energies, < 0.1 %)
+    assert np.all(np.diff(diss) > -1e-3 * h["disc_kinetic"][0])
+    assert diss[-1] >= h["plate_contact_damping"][-1] * (1 - 1e-6)
+    assert 0 < h["fe_plastic"][-1] < h["disc_kinetic"][0]
+    # the core's plastic work is at least σ_c × its permanent compression × c (per unit area)
+    d = sp.target.plate(sp.sand)
+    assert h["fe_plastic"][-1] >= 0.95 * d.sigma_c * h["eps_c_plastic"][-1] * d.c

@@ -28,7 +28,7 @@ def forces(xd, vd, wd, xn, vn, top, hist=None, mu=MU, dt=1e-9):
     fd = np.zeros((nd, 2))
     tq = np.zeros(nd)
     fnode = np.zeros_like(xn)
-    out = np.zeros(4)
+    out = np.zeros(5)
     hist = np.zeros(nd) if hist is None else hist
     surface_forces(xd, vd, wd, np.full(nd, R), np.full(nd, MP), hist, top, xn, vn, KN,
                    2 / 7 * KN, BETA, mu, dt, fd, tq, fnode, out)

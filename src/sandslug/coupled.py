@@ -158,12 +158,13 @@ class CoupledStepper:
                              width=sand.width, lateral=sand.lateral, has_target=False)
         self.xs_hist = np.zeros(self.dem.n)
         self.f_ext = np.zeros((mesh.n_nodes, 2))
-        self.cout = np.zeros(4)
+        self.cout = np.zeros(5)
         self.t = 0.0
         self.n_steps = 0
         self.detached = False
         self.t_detached = math.nan
         self.P0 = float(self.dem.momentum()[1])
+        self.E0 = float(sum(self.dem.kinetic_energy()))
         self.transit = transit_time(self.model)
         self.unattached = spec.target.attachment == "unattached"
         self.foam = np.flatnonzero(mesh.mat == 1) if spec.target.kind == "plate" else None
@@ -282,7 +283,13 @@ class CoupledStepper:
         err = abs(P_d + J_w + P_s - J_f - self.P0) / abs(self.P0)
         self.max_mom_err = max(self.max_mom_err, err)
         et, er = d.kinetic_energy()
+        el_n, el_t = d.elastic_energy()
         en = S.energies(self.model, fe)
+        # everything the slug's kinetic energy has become; the rest was dissipated in the
+        # contacts (disc–disc and disc–wall dashpots and friction, the plate contact's)
+        el_s = self.cout[4] if not self.detached else 0.0  # the plate contact's springs
+        known = (et + er + el_n + el_t + el_s + en["kinetic"] + en["elastic"] + en["plastic"]
+                 + en["viscous"] + en["contact_loss"])
         return {
             "t": self.t,
             "p_f": -self.cout[1] / W if not self.detached else 0.0,  # Eq. (3.15)
@@ -296,11 +303,14 @@ class CoupledStepper:
             "momentum_error": err,
             "n_contacts": self.cout[2] if not self.detached else 0.0,
             "disc_kinetic": (et + er) / W,
+            "disc_elastic": (el_n + el_t + el_s) / W,
             "fe_kinetic": en["kinetic"] / W,
             "fe_elastic": en["elastic"] / W,
             "fe_plastic": en["plastic"] / W,
             "fe_viscous": en["viscous"] / W,
-            "contact_damping": self.damping_work / W,
+            "fe_landing_loss": en["contact_loss"] / W,
+            "plate_contact_damping": self.damping_work / W,
+            "contact_dissipation": (self.E0 - known) / W,
             "face_velocity": float(fe.v[self.top, 1].mean()),
             "lifted_off": float(self.unattached and fe.x[self.model.mesh.bottom_nodes, 1].min() > 0),
         }
@@ -367,6 +377,7 @@ class CoupledStepper:
             "rho_bar_achieved": float(self.rho_bar_achieved),
             "momentum_balance_error": float(self.max_mom_err),
             "attachment": self.spec.target.attachment,
+            "slug_kinetic_energy_J_per_m": float(self.E0),
         }
 
     # ------------------------------------------------------------------ checkpoints

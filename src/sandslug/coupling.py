@@ -61,6 +61,7 @@ def surface_forces(xd, vd, wd, r, m, xs_hist, top, xn, vn, kn, ks, beta, mu, dt,
     F2 = 0.0
     ncont = 0
     pdamp = 0.0
+    espring = 0.0
     for i in range(xd.shape[0]):
         px = xd[i, 0]
         py = xd[i, 1]
@@ -175,6 +176,7 @@ def surface_forces(xd, vd, wd, r, m, xs_hist, top, xn, vn, kn, ks, beta, mu, dt,
             cdamp = beta * math.sqrt(kn * m[i])
             fn = kn * delta + cdamp * ddelta  # Eq. (3.1), m_eff = m_p
             pdamp += cdamp * ddelta * ddelta
+            espring += 0.5 * kn * delta * delta
             ft = 0.0
             if k == bk:
                 vt = rvx * tx + rvy * ty - wd[i] * R
@@ -185,6 +187,7 @@ def surface_forces(xd, vd, wd, r, m, xs_hist, top, xn, vn, kn, ks, beta, mu, dt,
                     ft = cap if ft > 0.0 else -cap
                     xs = -ft / ks if ks > 0.0 else 0.0
                 xs_hist[i] = xs
+                espring += 0.5 * ks * xs * xs
             fx = fn * nx + ft * tx
             fy = fn * ny + ft * ty
             fd[i, 0] += fx
@@ -201,3 +204,4 @@ def surface_forces(xd, vd, wd, r, m, xs_hist, top, xn, vn, kn, ks, beta, mu, dt,
     out[1] = F2
     out[2] = ncont
     out[3] = pdamp
+    out[4] = espring

@@ -91,6 +91,12 @@ def summarise(result, p0: float, I0: float, time_unit: float, eps_D: float | Non
         "t_bar_end": float(h["t"][-1] / time_unit),
         "stopped_early": bool(result.stopped_early),
     }
+    E = [k for k in ("disc_kinetic", "disc_elastic", "fe_kinetic", "fe_elastic", "fe_plastic",
+                     "fe_viscous", "fe_landing_loss", "contact_dissipation") if k in h]
+    if E:
+        tot = sum(float(np.asarray(h[k])[0]) for k in E)
+        if tot > 0:
+            s["energy_final_fractions"] = {k: float(np.asarray(h[k])[-1]) / tot for k in E}
     for k in ("n_particles", "n_elements", "n_steps", "dt", "momentum_balance_error"):
         s[k] = result.info.get(k)
     s.update({k: v for k, v in result.info.items() if k not in s})
