@@ -138,8 +138,8 @@ def test_energy_accounting_is_consistent(g3_runs):
     sp, r = g3_runs["unattached"]
     h = r.history
     diss = h["contact_dissipation"]
-    # dissipation never gives back (to the half-step offset of the FE's energies, < 0.1 %)
-    assert np.all(np.diff(diss) > -1e-3 * h["disc_kinetic"][0])
+    # dissipation never gives back (to the half-step offset of the FE energies)
+    assert np.all(np.diff(diss) > -1e-4 * h["disc_kinetic"][0])
     assert diss[-1] >= h["plate_contact_damping"][-1] * (1 - 1e-6)
     assert 0 < h["fe_plastic"][-1] < h["disc_kinetic"][0]
     # the core's plastic work is at least σ_c × its permanent compression × c (per unit area)
