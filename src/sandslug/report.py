@@ -1,0 +1,238 @@
+"""``OUT/report.html``: one self-contained page of every reproduced figure.
+
+Each figure (its PNG embedded as base64) sits beside a table of the paper's stated numbers, ours
+and the deviation, read from ``OUT/facts/figNN.json`` (written by :mod:`sandslug.reproduce`). No
+external assets: it opens offline.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+import math
+from datetime import datetime, timezone
+from pathlib import Path
+
+from . import io
+
+ORDER = ("5a", "5b", "6a", "6b", "8", "9", "10", "11", "12", "13", "14", "15", "16", "17")
+
+def _lookup(facts: list[dict], fig: str, prefix: str):
+    """``ours`` of the first row of figure ``fig`` whose quantity starts with ``prefix``."""
+    for fc in facts:
+        if fc["fig"] == fig:
+            for r in fc["rows"]:
+                if r["quantity"].startswith(prefix) and _num(r.get("ours")):
+                    return r["ours"]
+    return None
+
+
+def _v(x, fmt="{:.3g}") -> str:
+    return fmt.format(x) if x is not None else "(not run)"
+
+
+def known(facts: list[dict]) -> list[tuple[str, str]]:
+    """The known differences, with our numbers taken from the figures' tables."""
+    g3 = _lookup(facts, "6a", "G-III: ε_c^max/ε_D, lumped")
+    g2 = _lookup(facts, "13", "G-II, unattached: I_t^max")
+    g2e = _lookup(facts, "13", "G-II, unattached, E_t = 19 GPa")
+    lat = _lookup(facts, "13", "rigid target: I_t/I_0 lost to lateral walls")
+    rig = _lookup(facts, "17", "rigid stationary target") or \
+        _lookup(facts, "13", "rigid target, K_n = 1 ×")
+    return [
+        ("Lumped G-III", f"ε_c^max/ε_D = {_v(g3)} from the lumped model against the paper's "
+         "≈ 0.35 (read off Fig. 6a): within the reading accuracy of the figure."),
+        ("G-II transmitted momentum and E_t (paper-notes C10)",
+         f"With the default hardening beyond ε_D, E_t = 0.1 E_c = 2 GPa, the coupled G-II gives "
+         f"I_t^max/I_0 = {_v(g2)} against the paper's ≈ 1.5. The paper's “E_t = 0.1E” is "
+         "ambiguous: read as 0.1 × E_steel = 21 GPa ≥ E_c, the densified core is nearly "
+         f"elastic; with target.hardening_modulus = 19 GPa the coupled G-II gives {_v(g2e)}. "
+         "The slap's rebound depends on how elastic the densified core is."),
+        ("Rigid target and K_n (paper-notes C12, §4)",
+         f"The rebound of the compacted sand gives I_t/I_0 = {_v(rig)} with the C12 stiffness "
+         "(K_n = 5.5e10 N/m per metre); the paper quotes 1.05–1.1 and paper-notes §4 expect the "
+         "low end. I_t/I_0 − 1 falls with K_n (rigid rows of Fig. 13); K_n was not tuned."),
+        ("Lateral walls",
+         "The slug's lateral walls are frictionless symmetry planes by default "
+         "(sand.lateral_friction = 0); with μ = 0.7 on them they take "
+         f"{_v(lat)} I_0 from the slug on a rigid target (Fig. 13 table)."),
+        ("Width of the slug",
+         "The paper does not state W; the full set uses W = 10 mm, --quick 4 mm. A narrower "
+         "slug has fewer discs per row: numbers move by a few per cent between the two."),
+        ("Time axis of Figs 8–10 (paper-notes C7)",
+         "Drawn on t v_0/(ε_s H) = t̄/ε_s, on which the slug densifies on a rigid face at 1."),
+        ("Regime of a coupled run (Figs 5a, 5b)",
+         "IV if the plastic core strain stays below 1 % of ε_D; I or II if the core fully "
+         "densifies (ε_c ≥ 0.95 ε_D), I when that happens before the slug has densified "
+         "(the front face has closed ε_s H: ∫(v_0 − v_f) dt = ε_s H, the p_f drop), II after; "
+         "else III."),
+    ]
+
+
+CSS = """
+body{font-family:system-ui,-apple-system,Segoe UI,Helvetica,Arial,sans-serif;margin:0;
+background:#f6f6f4;color:#222;line-height:1.4}
+header{background:#1f3b57;color:#fff;padding:18px 28px}
+header h1{margin:0 0 4px 0;font-size:22px}
+header p{margin:2px 0;font-size:13px;opacity:.9}
+main{padding:10px 28px 40px 28px;max-width:1500px}
+section{background:#fff;border:1px solid #ddd;border-radius:6px;margin:18px 0;padding:14px 18px}
+section h2{margin:0 0 6px 0;font-size:18px;color:#1f3b57}
+.cap{font-size:13px;color:#555;margin:0 0 10px 0}
+.row{display:flex;gap:18px;align-items:flex-start;flex-wrap:wrap}
+.fig{flex:1 1 560px;max-width:760px}
+.fig img{width:100%;height:auto;border:1px solid #eee}
+.tab{flex:1 1 420px;min-width:380px}
+table{border-collapse:collapse;width:100%;font-size:12.5px}
+th,td{border-bottom:1px solid #e4e4e4;padding:4px 6px;text-align:left;vertical-align:top}
+th{background:#f0f3f6}
+td.num{text-align:right;white-space:nowrap;font-variant-numeric:tabular-nums}
+.ok{color:#176d2c;font-weight:600}.bad{color:#a3161a;font-weight:600}.na{color:#777}
+.note{color:#666;font-size:11.5px}
+.summary td,.summary th{font-size:13px}
+ul.known li{margin:4px 0;font-size:13px}
+nav a{margin-right:10px;font-size:13px;color:#1f3b57}
+"""
+
+
+def _num(x) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+
+
+def compare(row: dict) -> tuple[str, str]:
+    """(deviation text, verdict: "ok" | "bad" | "na") of one facts row."""
+    p, o, tol = row.get("paper"), row.get("ours"), row.get("tol")
+    if not _num(o):
+        return "—", "na"
+    if isinstance(p, list) and len(p) == 2 and all(_num(v) for v in p):
+        lo, hi = p
+        if lo <= o <= hi:
+            return "within range", "ok"
+        ref = lo if o < lo else hi
+        d = o - ref
+        rel = d / ref if ref else float("nan")
+        v = "ok" if tol is not None and abs(rel) <= tol else ("bad" if tol is not None else "na")
+        return f"{d:+.3g} ({rel * 100:+.0f} % from the range)", v
+    if _num(p):
+        d = o - p
+        if p == 0:
+            return f"{d:+.3g}", "na"
+        rel = d / p
+        v = "na" if tol is None else ("ok" if abs(rel) <= tol else "bad")
+        return f"{d:+.3g} ({rel * 100:+.0f} %)", v
+    return "—", "na"
+
+
+def _fmt_val(v) -> str:
+    if isinstance(v, list):
+        return " – ".join(_fmt_val(x) for x in v)
+    if _num(v):
+        return f"{v:.4g}" if isinstance(v, float) else str(v)
+    return html.escape(str(v)) if v is not None else "—"
+
+
+def _table(rows: list[dict]) -> str:
+    out = ["<table><tr><th>quantity</th><th>paper</th><th>ours</th><th>deviation</th></tr>"]
+    for r in rows:
+        dev, verdict = compare(r)
+        mark = {"ok": "✓", "bad": "✗", "na": ""}[verdict]
+        note = f'<div class="note">{html.escape(r["note"])}</div>' if r.get("note") else ""
+        out.append(f"<tr><td>{html.escape(r['quantity'])}{note}</td>"
+                   f"<td class=num>{_fmt_val(r.get('paper'))}</td>"
+                   f"<td class=num>{_fmt_val(r.get('ours'))}</td>"
+                   f"<td class=num><span class={verdict}>{mark}</span> {html.escape(dev)}</td>"
+                   "</tr>")
+    out.append("</table>")
+    return "\n".join(out)
+
+
+def _img(path: Path) -> str:
+    if not path.exists():
+        return "<p class=na>(no image)</p>"
+    b64 = base64.b64encode(path.read_bytes()).decode("ascii")
+    return f'<img alt="{html.escape(path.name)}" src="data:image/png;base64,{b64}">'
+
+
+def load_facts(out: Path) -> list[dict]:
+    facts = []
+    for f in ORDER:
+        p = out / "facts" / f"fig{f}.json"
+        if p.exists():
+            facts.append(json.loads(p.read_text()))
+    return facts
+
+
+def render(out: Path) -> str:
+    out = Path(out)
+    facts = load_facts(out)
+    meta_p = out / "facts" / "meta.json"
+    meta = json.loads(meta_p.read_text()) if meta_p.exists() else {}
+    n_ok = n_bad = 0
+    for fc in facts:
+        for r in fc["rows"]:
+            v = compare(r)[1]
+            n_ok += v == "ok"
+            n_bad += v == "bad"
+    stamp = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    mode = "quick set (--quick)" if meta.get("quick") else "full set"
+    parts = ["<!DOCTYPE html><html lang=en><head><meta charset=utf-8>",
+             "<title>sandslug — reproduction of Liu, Wadley &amp; Deshpande (2014)</title>",
+             f"<style>{CSS}</style></head><body>",
+             "<header><h1>sandslug: reproduction of Liu, Wadley &amp; Deshpande, "
+             "“Dynamic compression of foam supported plates impacted by high velocity soil”, "
+             "IJIE 63 (2014)</h1>",
+             f"<p>{len(facts)} figures, {mode}, slug width W = "
+             f"{meta.get('width_m', float('nan')) * 1e3:g} mm; {meta.get('coupled_points', 0)} "
+             f"coupled runs ({meta.get('failed', 0)} failed); coupled runs took "
+             f"{meta.get('runs_wall_s', 0):.0f} s with {meta.get('workers', '?')} workers; "
+             f"written {stamp}.</p>",
+             f"<p>Comparisons with a numeric tolerance: <b>{n_ok}</b> agree (✓), "
+             f"<b>{n_bad}</b> do not (✗); the others are qualitative statements, judged by "
+             "the reader from the two columns.</p></header><main>"]
+    parts.append("<nav>" + " ".join(f'<a href="#fig{fc["fig"]}">Fig. {fc["fig"]}</a>'
+                                    for fc in facts) + "</nav>")
+    parts.append("<section><h2>Known differences and choices</h2><ul class=known>")
+    parts += [f"<li><b>{html.escape(k)}.</b> {html.escape(v)}</li>" for k, v in known(facts)]
+    if meta.get("failures"):
+        parts.append("<li><b>Failed runs.</b> " + html.escape("; ".join(
+            f"{k}: {e}" for k, e in meta["failures"].items())) + "</li>")
+    parts.append("</ul></section>")
+    for fc in facts:
+        f = fc["fig"]
+        parts.append(f'<section id="fig{f}"><h2>{html.escape(fc["title"])}</h2>'
+                     f'<p class=cap>{html.escape(fc["caption"])}</p><div class=row>'
+                     f'<div class=fig>{_img(out / f"fig{f}.png")}</div>'
+                     f'<div class=tab>{_table(fc["rows"])}</div></div></section>')
+    parts.append("<section><h2>How this was made</h2><p class=cap>"
+                 "<code>sandslug reproduce all --out DIR</code> (add <code>--quick</code> for the "
+                 "reduced set). Every number in the “ours” column comes from the lumped model or "
+                 "from a coupled run under DIR/runs/; each figure's data is in "
+                 "DIR/figNN.nc and its table in DIR/facts/figNN.json. Paper numbers are those "
+                 "stated in its text (§3.3–3.6) or in paper-notes §3–4.</p></section>")
+    parts.append("</main></body></html>")
+    return "\n".join(parts)
+
+
+def write_report(out: Path) -> Path:
+    p = Path(out) / "report.html"
+    io.write_text(p, render(out))
+    return p
+
+
+def markdown(out: Path) -> str:
+    """The report's comparison tables as Markdown (for docs/reproduction.md)."""
+    facts = load_facts(Path(out))
+    lines = []
+    for fc in facts:
+        lines += [f"### {fc['title']}", "", "| quantity | paper | ours | deviation |",
+                  "|---|---|---|---|"]
+        for r in fc["rows"]:
+            dev, verdict = compare(r)
+            mark = {"ok": "✓ ", "bad": "✗ ", "na": ""}[verdict]
+            q = r["quantity"] + (f" — *{r['note']}*" if r.get("note") else "")
+            cells = [q, html.unescape(_fmt_val(r.get("paper"))),
+                     html.unescape(_fmt_val(r.get("ours"))), mark + dev]
+            lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+        lines.append("")
+    return "\n".join(lines)
