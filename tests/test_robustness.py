@@ -197,3 +197,22 @@ def test_same_spec_and_seed_give_byte_identical_histories(cli, tmp_path):
     f.write_text('base = "G-III"\n[sand]\nwidth = 2e-3\nseed = 5\n[run]\nt_end_bar = 0.4\n')
     c = cli("simulate", f, "--out", tmp_path / "c")
     assert c.returncode == 0 and (tmp_path / "c" / "history.csv").read_bytes() != ha
+
+
+@pytest.mark.parametrize("preset,extra", [
+    ("rigid", '[sand]\nwidth = 3e-3\nheight = 3e-3\n[run]\nt_end_bar = 1.0\n'),
+    ("plate-pulse", '[sand]\nwidth = 2e-3\n[run]\nt_end_bar = 1.0\n'),
+])
+def test_every_engine_resumes_bit_for_bit(cli, tmp_path, preset, extra):
+    # the rigid target and the pulse run through the same time loop as the coupled runs
+    f = tmp_path / "s.toml"
+    f.write_text(f'base = "{preset}"\n' + extra)
+    assert cli("simulate", f, "--out", tmp_path / "ref").returncode == 0
+    r = cli("simulate", f, "--out", tmp_path / "b", "--checkpoint-every", "700")
+    assert r.returncode == 0, r.stderr
+    # pretend it died after its last checkpoint: resume from there, compare the result
+    (tmp_path / "b" / "summary.json").unlink()
+    r = cli("resume", tmp_path / "b")
+    assert r.returncode == 0, r.stderr
+    assert ((tmp_path / "b" / "history.csv").read_bytes()
+            == (tmp_path / "ref" / "history.csv").read_bytes())

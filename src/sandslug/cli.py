@@ -343,8 +343,6 @@ def resume(run_dir: Path = typer.Argument(..., metavar="DIR", help="A run folder
         raise SandslugError(f"{str(run_dir)!r} has no checkpoint ({ck}); run simulate with "
                             "--checkpoint-every STEPS to make one", "DIR")
     sp = spec_from_dict(json.loads(spec_path.read_text()), source=str(spec_path))
-    if not (sp.target.kind in ("block", "plate") and sp.run.load == "sand"):
-        raise SandslugError("resume continues coupled sand runs only", "DIR")
     state, history, meta = resume_state(ck)
     s = simulate_to(run_dir, sp, resume={"state": state, "history": history, "meta": meta})
     typer.echo(f"resumed from step {meta['n_steps']}; I_t_avg_over_I0={s['I_t_avg_over_I0']:.4g}")

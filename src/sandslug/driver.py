@@ -172,8 +172,8 @@ def drive(stepper: Stepper, t_end: float, sample_dt: float, progress: Progress =
                 if ckpt is not None:
                     write_checkpoint(ckpt, stepper, hist, frames_done)
                 raise Interrupted(stepper.t, stepper.n_steps, ckpt)
-    if progress is not None:
-        progress(t_end, t_end)
+    if progress is not None:  # done (also when it stopped early); never backwards
+        progress(max(stepper.t, t_end), t_end)
     res = SimResult({k: np.asarray(v) for k, v in hist.items()}, stepper.info(), frames,
                     stopped_early)
     res.info.setdefault("n_steps", stepper.n_steps)

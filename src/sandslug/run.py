@@ -15,7 +15,7 @@ def run(spec: Spec, progress: Progress = None, out=None, frame_sink=None,
         resume: dict | None = None) -> SimResult:
     """Run ``spec``. ``out``: the run's folder (coupled runs keep their checkpoints there);
     ``frame_sink(frame, k)``: receives snapshots as they are taken; ``resume``: a checkpoint
-    (``{"state", "history", "meta"}``) to continue from (coupled runs)."""
+    (``{"state", "history", "meta"}``) to continue from."""
     from .checks import check_run
 
     check_run(spec)
@@ -24,13 +24,15 @@ def run(spec: Spec, progress: Progress = None, out=None, frame_sink=None,
         if kind == "rigid":
             raise SpecError("[run].load = 'pulse' needs [target].kind = 'block' or 'plate', "
                             "got 'rigid'", "load")
-        from .fe.pulse import run_pulse
+        from .fe.pulse import build_model, run_pulse_model
 
-        return run_pulse(spec, progress=progress)
+        return run_pulse_model(spec, build_model(spec), progress=progress, out=out,
+                               frame_sink=frame_sink, resume=resume)
     if kind == "rigid":
         from .dem.rigid import run_rigid_target
 
-        return run_rigid_target(spec, progress=progress)
+        return run_rigid_target(spec, progress=progress, out=out, frame_sink=frame_sink,
+                                resume=resume)
     from .coupled import run_coupled
 
     return run_coupled(spec, progress=progress, out=out, frame_sink=frame_sink, resume=resume)

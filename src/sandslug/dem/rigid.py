@@ -136,117 +136,161 @@ def build_rigid_system(spec: Spec) -> tuple[DemSystem, float, float, float]:
     return sys_, dt, t_e, slug.rho_bar
 
 
-def run_rigid_target(spec: Spec, progress: Progress = None, frames: int | None = None) -> SimResult:
+_STATE_ARRAYS = ("x", "v", "w", "f", "tq", "J", "fwall", "xiw", "pi", "pj", "xi", "x_ref")
+_COLS = ("t", "p_f_inst", "I_t", "kinetic_energy", "rotational_energy", "elastic_energy",
+         "momentum_x", "momentum_y", "J_target_x", "J_target_y", "J_left_x", "J_right_x",
+         "J_lateral_y", "n_target_contacts", "n_pair_contacts", "momentum_error",
+         "max_overlap_over_r")
+
+
+class RigidStepper:
+    """The rigid-target problem as a :class:`sandslug.driver.Stepper` (fused kernel chunks)."""
+
+    def __init__(self, spec: Spec):
+        self.spec = spec
+        sand = spec.sand
+        self.s, self.dt, self.t_e, self.rho_bar = build_rigid_system(spec)
+        self.W = sand.width
+        self.P0 = self.s.momentum().copy()
+        self.scale = float(np.abs(self.P0).max() or 1.0)
+        self.t_load = sand.eps_s * sand.height / sand.velocity
+        self.max_err = 0.0
+        self.q = 0.0
+
+    @property
+    def t(self) -> float:
+        return self.s.t
+
+    @property
+    def n_steps(self) -> int:
+        return self.s.n_steps
+
+    def advance(self, n_max: int, t_stop: float) -> None:
+        n = min(n_max, int(math.ceil((t_stop - self.s.t) / self.dt - 1e-9)))
+        self.s.advance(max(n, 1))
+
+    def check(self) -> None:
+        self.q = _check(self.s, self.spec)
+
+    def sample(self) -> dict:
+        s, W = self.s, self.W
+        P = s.momentum()
+        err = float(np.abs(P + s.J.sum(axis=0) - self.P0).max() / self.scale)
+        self.max_err = max(self.max_err, err)
+        et, er = s.kinetic_energy()
+        en, es = s.elastic_energy()
+        return {
+            "t": s.t,
+            "p_f_inst": -s.fwall[TARGET, 1] / W,  # Eq. (3.15)
+            "I_t": -s.J[TARGET, 1] / W,  # Eq. (3.16), p_t = p_f
+            "kinetic_energy": et, "rotational_energy": er, "elastic_energy": en + es,
+            "momentum_x": P[0], "momentum_y": P[1],
+            "J_target_x": s.J[TARGET, 0], "J_target_y": s.J[TARGET, 1],
+            "J_left_x": s.J[LEFT, 0], "J_right_x": s.J[RIGHT, 0],
+            "J_lateral_y": s.J[LEFT, 1] + s.J[RIGHT, 1],  # friction of the side walls
+            "n_target_contacts": s.n_target_contacts, "n_pair_contacts": s.n_pair_contacts,
+            "momentum_error": err, "max_overlap_over_r": self.q,
+        }
+
+    def finished(self) -> bool:
+        s = self.s
+        return bool(s.t > self.t_load and s.n_target_contacts == 0 and np.all(s.v[:, 1] > 0.0)
+                    and np.all(s.x[:, 1] > s.r))
+
+    def frame(self) -> Frame:
+        s = self.s
+        return Frame(t=s.t, disc_x=s.x.copy(), disc_v=s.v.copy(), disc_r=s.r.copy())
+
+    def state(self) -> dict:
+        st = {k: getattr(self.s, k) for k in _STATE_ARRAYS}
+        st["scalars"] = np.array([self.s.t, self.s.n_steps, self.s.n_rebuilds, self.max_err,
+                                  self.s.n_pair_contacts, self.s.n_target_contacts, self.q])
+        return st
+
+    def restore(self, st: dict) -> None:
+        for k in _STATE_ARRAYS:
+            setattr(self.s, k, np.array(st[k]))
+        sc = st["scalars"]
+        self.s.t, self.s.n_steps, self.s.n_rebuilds = float(sc[0]), int(sc[1]), int(sc[2])
+        self.max_err = float(sc[3])
+        self.s.n_pair_contacts, self.s.n_target_contacts = int(sc[4]), int(sc[5])
+        self.q = float(sc[6])
+
+    def info(self) -> dict:
+        s = self.s
+        return dict(
+            engine="dem", scenario="rigid", n_particles=s.n, n_elements=0, n_steps=s.n_steps,
+            dt=self.dt, t_e=self.t_e, t_e_wall=s.model.t_e(float(s.m[0])),
+            gamma_n_pair=s.model.gamma_n(float(s.m[0]) / 2.0),
+            gamma_n_wall=s.model.gamma_n(float(s.m[0])), kn=s.model.kn, ks=s.model.ks,
+            momentum_balance_error=self.max_err, rho_bar_achieved=self.rho_bar,
+            I0_discs=float(-self.P0[1] / self.W), n_rebuilds=s.n_rebuilds)
+
+
+def _finish_history(cols: dict, time_unit: float) -> dict:
+    """Derived columns: p_f over each sample interval (the impulse received divided by the
+    interval, so that Σ p_f Δt reproduces I_t; the instantaneous Eq. 3.15 is p_f_inst)."""
+    hist = {k: np.asarray(v, dtype=np.int64 if k.startswith("n_") else float)
+            for k, v in cols.items()}
+    t = hist["t"]
+    p_f = np.zeros_like(t)
+    if t.size > 1:
+        p_f[1:] = np.diff(hist["I_t"]) / np.diff(t)
+    hist["p_f"] = p_f
+    hist["p_t"] = p_f.copy()
+    hist["eps_c"] = np.zeros_like(t)
+    hist["t_bar"] = t / time_unit
+    return hist
+
+
+def run_rigid_target(spec: Spec, progress: Progress = None, frames: int | None = None,
+                     out=None, frame_sink=None, resume: dict | None = None) -> SimResult:
     """Simulate the slug of ``spec.sand`` against a rigid stationary target.
 
     Runs to t = t_end_bar H/v_0 (``spec.run.t_end_bar``, default 1.6) at dt = dt_fraction × t_e
     (or ``spec.run.dt``), sampling the history about 2000 times (or every ``run.sample_every``
-    steps). Stops early once every disc has left the target and moves away from it after the
-    loading time ε_s H/v_0. Raises :class:`BlowUpError` on NaN or a disc leaving the domain.
+    steps), through the shared time loop (:func:`sandslug.driver.drive`: checkpoints under
+    ``out/checkpoints`` with ``run.checkpoint_every``, SIGINT/SIGTERM, ``resume``). Stops early
+    once every disc has left the target and moves away from it after the loading time ε_s H/v_0.
+    Raises :class:`BlowUpError` on NaN or a disc leaving the domain.
     """
+    from pathlib import Path
+
+    from ..driver import drive
+
     wall0 = time.perf_counter()
     sand = spec.sand
-    s, dt, t_e, rho_bar = build_rigid_system(spec)
-    W, H, v0 = sand.width, sand.height, sand.velocity
+    st = RigidStepper(spec)
     t_end_bar = spec.run.t_end_bar if spec.run.t_end_bar is not None else T_END_BAR_DEFAULT
-    t_end = t_end_bar * H / v0
-    n_total = int(math.ceil(t_end / dt - 1e-9))
+    t_end = t_end_bar * sand.time_unit
+    n_total = int(math.ceil(t_end / st.dt - 1e-9))
     every = spec.run.sample_every or max(1, n_total // DEFAULT_SAMPLES)
     n_frames = spec.run.frames if frames is None else frames
-    frame_every = max(1, n_total // n_frames) if n_frames else 0
-    P0 = s.momentum().copy()
-    I0_discs = float(-P0[1] / W)
-    t_load = sand.eps_s * H / v0
-
-    cols = {k: [] for k in (
-        "t", "p_f_inst", "I_t", "kinetic_energy", "rotational_energy", "elastic_energy",
-        "momentum_x", "momentum_y", "J_target_x", "J_target_y", "J_left_x", "J_right_x",
-        "J_lateral_y",
-        "n_target_contacts", "n_pair_contacts", "momentum_error", "max_overlap_over_r")}
-    frames_out: list[Frame] = []
-    scale = np.abs(P0).max() or 1.0
-    max_err = 0.0
-
-    def sample():
-        nonlocal max_err
-        P = s.momentum()
-        Jt = s.J.sum(axis=0)
-        err = float(np.abs(P + Jt - P0).max() / scale)
-        max_err = max(max_err, err)
-        et, er = s.kinetic_energy()
-        en, es = s.elastic_energy()
-        cols["t"].append(s.t)
-        cols["p_f_inst"].append(-s.fwall[TARGET, 1] / W)  # Eq. (3.15)
-        cols["I_t"].append(-s.J[TARGET, 1] / W)  # Eq. (3.16), p_t = p_f
-        cols["kinetic_energy"].append(et)
-        cols["rotational_energy"].append(er)
-        cols["elastic_energy"].append(en + es)
-        cols["momentum_x"].append(P[0])
-        cols["momentum_y"].append(P[1])
-        cols["J_target_x"].append(s.J[TARGET, 0])
-        cols["J_target_y"].append(s.J[TARGET, 1])
-        cols["J_left_x"].append(s.J[LEFT, 0])
-        cols["J_right_x"].append(s.J[RIGHT, 0])
-        cols["J_lateral_y"].append(s.J[LEFT, 1] + s.J[RIGHT, 1])  # friction of the side walls
-        cols["n_target_contacts"].append(s.n_target_contacts)
-        cols["n_pair_contacts"].append(s.n_pair_contacts)
-        cols["momentum_error"].append(err)
-
-    def frame():
-        frames_out.append(Frame(t=s.t, disc_x=s.x.copy(), disc_v=s.v.copy(), disc_r=s.r.copy()))
-
-    cols["max_overlap_over_r"].append(0.0)
-    sample()
-    if frame_every:
-        frame()
-    stopped_early = False
-    while s.n_steps < n_total:
-        k = min(every, n_total - s.n_steps)
-        s.advance(k)
-        try:
-            cols["max_overlap_over_r"].append(_check(s, spec))
-        except BlowUpError as err:  # keep what the run produced up to here
-            n = len(cols["t"])
-            err.history = {"t": cols["t"], "p_f": cols["p_f_inst"], "p_t": cols["p_f_inst"],
-                           "I_t": cols["I_t"], "eps_c": [0.0] * n}
-            raise
-        sample()
-        if frame_every and s.n_steps % frame_every < k:
-            frame()
-        if progress is not None:
-            progress(s.t, t_end)
-        if (s.t > t_load and s.n_target_contacts == 0 and np.all(s.v[:, 1] > 0.0)
-                and np.all(s.x[:, 1] > s.r)):
-            stopped_early = s.n_steps < n_total
-            break
-
-    hist = {k: np.asarray(v, dtype=np.int64 if k.startswith("n_") else float)
-            for k, v in cols.items()}
-    t = hist["t"]
-    I_t = hist["I_t"]
-    # p_f over each sample interval: the exact impulse received divided by the interval, so that
-    # the trapezoid-free sum of p_f dt reproduces I_t (the instantaneous Eq. 3.15 is p_f_inst)
-    p_f = np.zeros_like(t)
-    if t.size > 1:
-        p_f[1:] = np.diff(I_t) / np.diff(t)
-    hist["p_f"] = p_f
-    hist["p_t"] = p_f.copy()
-    hist["eps_c"] = np.zeros_like(t)
-    hist["t_bar"] = t * v0 / H
-    info = dict(
-        engine="dem", scenario="rigid", n_particles=s.n, n_elements=0, n_steps=s.n_steps,
-        dt=dt, t_e=t_e, t_e_wall=s.model.t_e(float(s.m[0])), t_end=t_end,
-        gamma_n_pair=s.model.gamma_n(float(s.m[0]) / 2.0),
-        gamma_n_wall=s.model.gamma_n(float(s.m[0])),
-        kn=s.model.kn, ks=s.model.ks,
-        momentum_balance_error=max_err, rho_bar_achieved=rho_bar, I0_discs=I0_discs,
-        n_rebuilds=s.n_rebuilds, sample_every=every, stopped_early=stopped_early,
-        max_overlap_over_D=float(np.max(cols["max_overlap_over_r"])) / 2.0,
-        wall_time_s=time.perf_counter() - wall0,
-    )
-    e_mean, e_min, e_max = effective_restitution(s.model, float(s.m[0]), dt)
+    history, frames_done = None, 0
+    if resume is not None:
+        st.restore(resume["state"])
+        history, frames_done = resume["history"], int(resume["meta"].get("n_frames", 0))
+    ck = None
+    if out is not None and spec.run.checkpoint_every:
+        ck = Path(out) / "checkpoints"
+        ck.mkdir(parents=True, exist_ok=True)
+    try:
+        res = drive(st, t_end, every * st.dt, progress=progress, checkpoint_dir=ck,
+                    checkpoint_every=spec.run.checkpoint_every, n_frames=n_frames,
+                    history=history, frames_done=frames_done, frame_sink=frame_sink)
+    except BlowUpError as err:  # keep what the run produced up to here, with derived columns
+        if getattr(err, "history", None):
+            err.history = _finish_history(err.history, sand.time_unit)
+        raise
+    res.history = _finish_history(res.history, sand.time_unit)
+    info = res.info
+    info.update(t_end=t_end, sample_every=every, stopped_early=res.stopped_early,
+                max_overlap_over_D=float(np.max(res.history["max_overlap_over_r"])) / 2.0,
+                wall_time_s=time.perf_counter() - wall0)
+    s = st.s
+    e_mean, e_min, e_max = effective_restitution(s.model, float(s.m[0]), st.dt)
     info["effective_restitution_default_dt"] = e_mean
     info["effective_restitution_range"] = [e_min, e_max]
     info["effective_restitution_wall_default_dt"] = effective_restitution(
-        s.model, float(s.m[0]), dt, wall=True)[0]
-    return SimResult(history=hist, info=info, frames=frames_out, stopped_early=stopped_early)
+        s.model, float(s.m[0]), st.dt, wall=True)[0]
+    return res

@@ -145,91 +145,133 @@ def run_pulse(spec, progress: Progress = None) -> SimResult:
     return run_pulse_model(spec, model, progress=progress)
 
 
+_FE_ARRAYS = ("x", "v", "f_int", "sig", "epsp", "acc")
+_COLS = ("kinetic", "elastic", "plastic", "viscous", "contact_loss", "external_work",
+         "internal_work")
+
+
+def fe_frame(model: S.FEModel, state: S.FEState) -> Frame:
+    """A snapshot of the structure (cell data named as in the coupled runs' frames)."""
+    return Frame(t=state.t, nodes=state.x.copy(), node_v=state.v.copy(),
+                 triangles=model.mesh.tri.copy(),
+                 cell_data={"sigma_22": state.sig[:, 1].copy(), "sigma_11": state.sig[:, 0].copy(),
+                            "sigma_12": state.sig[:, 3].copy(), "eps_p_22": state.epsp[:, 1].copy()})
+
+
+class PulseStepper:
+    """The pulse load on an FE structure as a :class:`sandslug.driver.Stepper`.
+
+    p_0 on the top face for the steps [n dt, (n + 1) dt] inside the pulse, the fraction of the
+    step that is inside it for the step that straddles its end, then nothing.
+    """
+
+    def __init__(self, spec, model: S.FEModel, profile=None):
+        sand = spec.sand
+        self.model = model
+        self.fe = S.init_state(model)
+        self.dt, self.lim = resolve_dt(spec, model)
+        self.W = model.mesh.width
+        self.tau = sand.eps_s * sand.height / sand.velocity
+        self.f_on = sand.p0 * pressure_weights(model.mesh, profile)
+        self.n_full = int(math.floor(self.tau / self.dt))
+        self.f_frac = (self.tau / self.dt - self.n_full) * self.f_on
+        self.f_off = np.zeros_like(self.f_on)
+        self.last = np.array([0.0, 0.0, 0.0, math.inf])  # t, I_f, I_t, min stable dt seen
+
+    @property
+    def t(self) -> float:
+        return self.fe.t
+
+    @property
+    def n_steps(self) -> int:
+        return self.fe.n_steps
+
+    def advance(self, n_max: int, t_stop: float) -> None:
+        n = max(1, min(n_max, int(math.ceil((t_stop - self.fe.t) / self.dt - 1e-9))))
+        while n > 0:
+            k = self.fe.n_steps
+            if k < self.n_full:
+                m, f = min(n, self.n_full - k), self.f_on
+            elif k == self.n_full:
+                m, f = 1, self.f_frac
+            else:
+                m, f = n, self.f_off
+            S.step(self.model, self.fe, self.dt, f, m)
+            n -= m
+
+    def sample(self) -> dict:
+        st, W, a = self.fe, self.W, self.fe.acc
+        I_t = a[S.A_J_FOUND] / W
+        I_f = -a[S.A_J_EXT] / W
+        dtw = st.t - self.last[0]
+        row = {"t": st.t,
+               "p_f": (I_f - self.last[1]) / dtw if dtw > 0 else 0.0,
+               "p_t": (I_t - self.last[2]) / dtw if dtw > 0 else 0.0,
+               "I_t": I_t, "I_f": I_f, "eps_c": core_compression(self.model, st),
+               "P_s": -S.momentum(st)[1] / W}
+        en = S.energies(self.model, st)
+        row.update({k: en[k] / W for k in _COLS})
+        # the stability limit of the present configuration (the crushed core's elements shrink)
+        lim_now = S.stable_dt(self.model.mesh, self.model.mtab, x=st.x, area0=st.area0,
+                              compressed=False)
+        self.last[:] = [st.t, I_f, I_t, min(self.last[3], lim_now)]
+        return row
+
+    def check(self) -> None:  # S.step raises BlowUpError itself
+        pass
+
+    def finished(self) -> bool:
+        return False
+
+    def frame(self) -> Frame:
+        return fe_frame(self.model, self.fe)
+
+    def state(self) -> dict:
+        st = {k: getattr(self.fe, k) for k in _FE_ARRAYS}
+        st["scalars"] = np.array([self.fe.t, self.fe.n_steps])
+        st["last"] = self.last
+        return st
+
+    def restore(self, st: dict) -> None:
+        for k in _FE_ARRAYS:
+            setattr(self.fe, k, np.array(st[k]))
+        self.fe.t, self.fe.n_steps = float(st["scalars"][0]), int(st["scalars"][1])
+        self.last = np.array(st["last"])
+
+    def info(self) -> dict:
+        return {"dt": float(self.dt), "n_steps": int(self.fe.n_steps)}
+
+
 def run_pulse_model(spec, model: S.FEModel, progress: Progress = None,
-                    t_end: float | None = None, profile=None) -> SimResult:
+                    t_end: float | None = None, profile=None, out=None, frame_sink=None,
+                    resume: dict | None = None) -> SimResult:
     """:func:`run_pulse` on a given model; ``t_end`` overrides the spec's; ``profile(x_1)``: a
-    lateral shape of the pressure, p = p_0 profile(x_1) (validation; None: uniform)."""
+    lateral shape of the pressure, p = p_0 profile(x_1) (validation; None: uniform). Runs
+    through the shared time loop (checkpoints, signals, ``resume``)."""
+    from pathlib import Path
+
+    from ..driver import drive
+
     sand = spec.sand
-    state = S.init_state(model)
-    dt, lim = resolve_dt(spec, model)
+    st = PulseStepper(spec, model, profile)
     if t_end is None:
         t_end = (spec.run.t_end_bar * sand.time_unit if spec.run.t_end_bar is not None
                  else default_t_end(spec, model))
-    p0, W = sand.p0, model.mesh.width
-    tau = sand.eps_s * sand.height / sand.velocity
-    n_total = max(1, int(math.ceil(t_end / dt - 1e-9)))
+    n_total = max(1, int(math.ceil(t_end / st.dt - 1e-9)))
     every = spec.run.sample_every or max(1, n_total // 2000)
-    unit = pressure_weights(model.mesh, profile)
-    f_on = p0 * unit
-    n_full = int(math.floor(tau / dt))  # steps [n dt, (n+1) dt] fully inside the pulse
-    frac = tau / dt - n_full
-    f_frac = frac * f_on
-    f_off = np.zeros_like(f_on)
+    history, frames_done = None, 0
+    if resume is not None:
+        st.restore(resume["state"])
+        history, frames_done = resume["history"], int(resume["meta"].get("n_frames", 0))
+    ck = None
+    if out is not None and spec.run.checkpoint_every:
+        ck = Path(out) / "checkpoints"
+        ck.mkdir(parents=True, exist_ok=True)
+    res = drive(st, t_end, every * st.dt, progress=progress, checkpoint_dir=ck,
+                checkpoint_every=spec.run.checkpoint_every, n_frames=int(spec.run.frames or 0),
+                history=history, frames_done=frames_done, frame_sink=frame_sink)
+    h = {k: np.asarray(v, dtype=float) for k, v in res.history.items()}
     I0 = sand.I0
-
-    cols = ("t", "p_f", "p_t", "I_t", "I_f", "eps_c", "P_s", "kinetic", "elastic", "plastic",
-            "viscous", "contact_loss", "external_work", "internal_work")
-    hist = {c: [] for c in cols}
-    frames: list[Frame] = []
-    n_frames = int(spec.run.frames or 0)
-    frame_steps = set(int(round(k * n_total / max(1, n_frames - 1))) for k in range(n_frames)) if n_frames else set()
-    last = {"t": 0.0, "If": 0.0, "It": 0.0, "dt_now": math.inf}
-
-    def sample():
-        a = state.acc
-        I_t = a[S.A_J_FOUND] / W
-        I_f = -a[S.A_J_EXT] / W
-        t = state.t
-        dtw = t - last["t"]
-        hist["t"].append(t)
-        hist["p_f"].append((I_f - last["If"]) / dtw if dtw > 0 else 0.0)
-        hist["p_t"].append((I_t - last["It"]) / dtw if dtw > 0 else 0.0)
-        hist["I_t"].append(I_t)
-        hist["I_f"].append(I_f)
-        hist["eps_c"].append(core_compression(model, state))
-        hist["P_s"].append(-S.momentum(state)[1] / W)
-        en = S.energies(model, state)
-        for k in ("kinetic", "elastic", "plastic", "viscous", "contact_loss", "external_work",
-                  "internal_work"):
-            hist[k].append(en[k] / W)
-        last.update(t=t, If=I_f, It=I_t)
-        # the stability limit of the present configuration (the crushed core's elements shrink)
-        last["dt_now"] = min(last["dt_now"], S.stable_dt(model.mesh, model.mtab, x=state.x,
-                                                         area0=state.area0, compressed=False))
-
-    def frame():
-        frames.append(Frame(t=state.t, nodes=state.x.copy(), node_v=state.v.copy(),
-                            triangles=model.mesh.tri.copy(),
-                            cell_data={"stress": state.sig.copy(), "eps_p": state.epsp.copy()}))
-
-    sample()
-    if 0 in frame_steps:
-        frame()
-    n = 0
-    while n < n_total:
-        # next stop: a sample, the pulse end, a frame, the end
-        stop = min(n_total, (n // every + 1) * every)
-        nxt = [k for k in frame_steps if k > n]
-        if nxt:
-            stop = min(stop, min(nxt))
-        if n < n_full:
-            stop = min(stop, n_full)
-            f = f_on
-        elif n == n_full:
-            stop = n + 1
-            f = f_frac
-        else:
-            f = f_off
-        S.step(model, state, dt, f, stop - n)
-        n = stop
-        if n % every == 0 or n == n_total:
-            sample()
-            if progress is not None:
-                progress(state.t, t_end)
-        if n in frame_steps:
-            frame()
-
-    h = {k: np.asarray(v, dtype=float) for k, v in hist.items()}
     mom_err = float(np.max(np.abs(h["P_s"] + h["I_t"] - h["I_f"])) / I0)
     bal = h["kinetic"] + h["elastic"] + h["plastic"] + h["viscous"] + h["contact_loss"]
     wmax = max(float(np.max(np.abs(h["external_work"]))), 1e-300)
@@ -238,16 +280,16 @@ def run_pulse_model(spec, model: S.FEModel, progress: Progress = None,
         "n_particles": 0,
         "n_elements": int(model.mesh.n_elements),
         "n_nodes": int(model.mesh.n_nodes),
-        "n_steps": int(state.n_steps),
-        "dt": float(dt),
-        "dt_fe_stable": float(lim),
+        "n_steps": int(st.fe.n_steps),
+        "dt": float(st.dt),
+        "dt_fe_stable": float(st.lim),
         "lateral_size": float(model.mesh.width / model.mesh.n_columns),
-        "dt_fe_stable_min_seen": float(last["dt_now"]),  # min over samples, deformed meshes
+        "dt_fe_stable_min_seen": float(st.last[3]),  # min over samples, deformed meshes
         "momentum_balance_error": mom_err,
         "energy_balance_error": en_err,
-        "pulse_duration": float(tau),
-        "p0": float(p0),
+        "pulse_duration": float(st.tau),
+        "p0": float(sand.p0),
         "I0": float(I0),
         "engine": "fe-pulse",
     }
-    return SimResult(history=h, info=info, frames=frames)
+    return SimResult(history=h, info=info, frames=res.frames)
