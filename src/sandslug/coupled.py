@@ -34,8 +34,7 @@ from numba import njit
 from .checks import unsafe_dt_allowed
 from .coupling import surface_forces
 from .dem.contact import LATERAL_PERIODIC
-from .dem.integrate import compute_forces, drift, half_kick, wrap_periodic
-from .dem.neighbours import build_pairs, displacement_halfdiag
+from .dem.integrate import compute_forces, half_kick, kick_drift_rebuild
 from .dem.packing import make_slug
 from .dem.rigid import default_dt
 from .dem.state import ContactModel, DemSystem
@@ -69,14 +68,9 @@ def _coupled_steps(nsteps, dt, dt_fe_first, x, v, w, f, tq, r, m, inertia, x_ref
     done = 0
     rc = 0
     for k in range(nsteps):
-        half_kick(v, w, f, tq, m, inertia, dt, J, fwall)
-        drift(x, v, dt)
-        if displacement_halfdiag(x, x_ref) > 0.5 * skin:
-            if periodic:
-                wrap_periodic(x, width)
-            pi, pj, xi = build_pairs(x, r, skin, periodic, width, pi, pj, xi)
-            x_ref[:, :] = x
-            rebuilds += 1
+        pi, pj, xi, rb = kick_drift_rebuild(x, v, w, f, tq, r, m, inertia, x_ref, pi, pj, xi, J,
+                                            fwall, dt, skin, periodic, width)
+        rebuilds += rb
         rc = _advance(fx, fv, fm, f_int, f_ext, tri, mat, mtab, area0, sig, epsp, fix1, bottom,
                       drive, v_drive, dt_fe_first if k == 0 else dt, 1, acc)
         compute_forces(x, v, w, r, m, pi, pj, xi, xiw, kn, ks, beta, mu, mu_w, mu_lat, False, 0.0,
@@ -417,24 +411,14 @@ class CoupledStepper:
 def run_coupled(spec: Spec, progress: Progress = None, out: Path | None = None,
                 frame_sink=None, resume: dict | None = None) -> SimResult:
     """Run the coupled scenario of ``spec`` (checkpoints under ``out/checkpoints`` if asked)."""
-    from .driver import drive
+    from .driver import run_spec_stepper
 
     st = CoupledStepper(spec)
     t_end = (spec.run.t_end_bar * spec.sand.time_unit if spec.run.t_end_bar is not None
              else default_t_end(spec, st.model))
     sample_dt = (spec.run.sample_every * st.dt if spec.run.sample_every
                  else t_end / DEFAULT_SAMPLES)
-    history, frames_done = None, 0
-    if resume is not None:
-        st.restore(resume["state"])
-        history, frames_done = resume["history"], int(resume["meta"].get("n_frames", 0))
-    ck = None
-    if out is not None and spec.run.checkpoint_every:
-        ck = Path(out) / "checkpoints"
-        ck.mkdir(parents=True, exist_ok=True)
-    res = drive(st, t_end, sample_dt, progress=progress, checkpoint_dir=ck,
-                checkpoint_every=spec.run.checkpoint_every, n_frames=spec.run.frames,
-                history=history, frames_done=frames_done, frame_sink=frame_sink)
+    res = run_spec_stepper(st, spec, t_end, sample_dt, progress, out, frame_sink, resume)
     res.info["t_end"] = t_end
     res.info["momentum_balance_error"] = float(np.max(res.history["momentum_error"]))
     return res

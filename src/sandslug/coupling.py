@@ -38,6 +38,33 @@ def _proj(px, py, ax, ay, bx, by):
     return ((px - ax) * ex + (py - ay) * ey) / L2
 
 
+@njit(cache=True, inline="always")
+def _segment_contact(px, py, R, k, nseg, top, xn):
+    """Disc (px, py, R) against segment k, with the ownership rules of the module docstring.
+    Returns (in contact, s, n_x, n_y, δ)."""
+    a = top[k]
+    b = top[k + 1]
+    ax = xn[a, 0]
+    ay = xn[a, 1]
+    bx = xn[b, 0]
+    by = xn[b, 1]
+    s = _proj(px, py, ax, ay, bx, by)
+    if s >= 1.0 and k < nseg - 1:
+        return False, 0.0, 0.0, 0.0, 0.0  # owned by the next segment (its start vertex)
+    if s < 0.0 and k > 0:
+        pa = top[k - 1]  # vertex a: owned here only in its own cone (convex corner)
+        if _proj(px, py, xn[pa, 0], xn[pa, 1], ax, ay) < 1.0:
+            return False, 0.0, 0.0, 0.0, 0.0
+    sc = min(max(s, 0.0), 1.0)
+    dx = px - (ax + sc * (bx - ax))
+    dy = py - (ay + sc * (by - ay))
+    d = math.sqrt(dx * dx + dy * dy)
+    delta = R - d
+    if delta <= 0.0 or d == 0.0:
+        return False, 0.0, 0.0, 0.0, 0.0
+    return True, sc, dx / d, dy / d, delta
+
+
 @njit(cache=True)
 def surface_forces(xd, vd, wd, r, m, xs_hist, top, xn, vn, kn, ks, beta, mu, dt, fd, tqd, fnode,
                    out):
@@ -93,79 +120,22 @@ def surface_forces(xd, vd, wd, r, m, xs_hist, top, xn, vn, kn, ks, beta, mu, dt,
             k1 = min(lo2, nseg - 1)
         best = -1.0
         bk = -1
-        bs = 0.0
-        bnx = 0.0
-        bny = 0.0
-        bdel = 0.0
         # first pass: find the contacts and the deepest one
         for k in range(k0, k1 + 1):
-            a = top[k]
-            b = top[k + 1]
-            ax = xn[a, 0]
-            ay = xn[a, 1]
-            bx = xn[b, 0]
-            by = xn[b, 1]
-            s = _proj(px, py, ax, ay, bx, by)
-            if s >= 1.0 and k < nseg - 1:
-                continue  # owned by the next segment (as its start vertex) or by nobody
-            if s < 0.0 and k > 0:
-                # vertex a: owned here only in its own cone (convex corner)
-                pa = top[k - 1]
-                sp = _proj(px, py, xn[pa, 0], xn[pa, 1], ax, ay)
-                if sp < 1.0:
-                    continue
-            sc = min(max(s, 0.0), 1.0)
-            cx = ax + sc * (bx - ax)
-            cy = ay + sc * (by - ay)
-            dx = px - cx
-            dy = py - cy
-            d = math.sqrt(dx * dx + dy * dy)
-            delta = R - d
-            if delta <= 0.0 or d == 0.0:
-                continue
-            if delta > best:
+            ok, sc, nx, ny, delta = _segment_contact(px, py, R, k, nseg, top, xn)
+            if ok and delta > best:
                 best = delta
                 bk = k
-                bs = sc
-                bnx = dx / d
-                bny = dy / d
-                bdel = delta
         if bk < 0:
             xs_hist[i] = 0.0
             continue
         # second pass: apply every contact (spring history on the deepest)
         for k in range(k0, k1 + 1):
+            ok, sc, nx, ny, delta = _segment_contact(px, py, R, k, nseg, top, xn)
+            if not ok:
+                continue
             a = top[k]
             b = top[k + 1]
-            ax = xn[a, 0]
-            ay = xn[a, 1]
-            bx = xn[b, 0]
-            by = xn[b, 1]
-            if k == bk:
-                sc = bs
-                nx = bnx
-                ny = bny
-                delta = bdel
-            else:
-                s = _proj(px, py, ax, ay, bx, by)
-                if s >= 1.0 and k < nseg - 1:
-                    continue
-                if s < 0.0 and k > 0:
-                    pa = top[k - 1]
-                    sp = _proj(px, py, xn[pa, 0], xn[pa, 1], ax, ay)
-                    if sp < 1.0:
-                        continue
-                sc = min(max(s, 0.0), 1.0)
-                cx = ax + sc * (bx - ax)
-                cy = ay + sc * (by - ay)
-                dx = px - cx
-                dy = py - cy
-                d = math.sqrt(dx * dx + dy * dy)
-                delta = R - d
-                if delta <= 0.0 or d == 0.0:
-                    continue
-                nx = dx / d
-                ny = dy / d
             tx = -ny
             ty = nx
             vcx = (1.0 - sc) * vn[a, 0] + sc * vn[b, 0]

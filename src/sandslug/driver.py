@@ -179,3 +179,22 @@ def drive(stepper: Stepper, t_end: float, sample_dt: float, progress: Progress =
     res.info.setdefault("n_steps", stepper.n_steps)
     res.info.setdefault("dt", stepper.dt)
     return res
+
+
+def run_spec_stepper(stepper: Stepper, spec, t_end: float, sample_dt: float,
+                     progress: Progress = None, out=None, frame_sink=None,
+                     resume: dict | None = None) -> SimResult:
+    """:func:`drive` with what a spec asks for: checkpoints under ``out/checkpoints`` every
+    ``run.checkpoint_every`` steps, ``run.frames`` snapshots, and a ``resume`` checkpoint
+    (``{"state", "history", "meta"}``) to start from."""
+    history, frames_done = None, 0
+    if resume is not None:
+        stepper.restore(resume["state"])
+        history, frames_done = resume["history"], int(resume["meta"].get("n_frames", 0))
+    ck = None
+    if out is not None and spec.run.checkpoint_every:
+        ck = Path(out) / "checkpoints"
+        ck.mkdir(parents=True, exist_ok=True)
+    return drive(stepper, t_end, sample_dt, progress=progress, checkpoint_dir=ck,
+                 checkpoint_every=spec.run.checkpoint_every, n_frames=int(spec.run.frames or 0),
+                 history=history, frames_done=frames_done, frame_sink=frame_sink)

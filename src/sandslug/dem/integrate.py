@@ -67,6 +67,22 @@ def compute_forces(x, v, w, r, m, pi, pj, xi, xiw, kn, ks, beta, mu, mu_w, mu_la
 
 
 @njit(cache=True)
+def kick_drift_rebuild(x, v, w, f, tq, r, m, inertia, x_ref, pi, pj, xi, J, fwall, dt, skin,
+                       periodic, width):
+    """Steps 1–2 (half kick, drift) and a pair-list rebuild if the displacement criterion asks.
+    Returns (pi, pj, xi, 1 if rebuilt else 0)."""
+    half_kick(v, w, f, tq, m, inertia, dt, J, fwall)
+    drift(x, v, dt)
+    if displacement_halfdiag(x, x_ref) > 0.5 * skin:
+        if periodic:
+            wrap_periodic(x, width)
+        pi, pj, xi = build_pairs(x, r, skin, periodic, width, pi, pj, xi)
+        x_ref[:, :] = x
+        return pi, pj, xi, 1
+    return pi, pj, xi, 0
+
+
+@njit(cache=True)
 def run_steps(nsteps, x, v, w, f, tq, r, m, inertia, x_ref, pi, pj, xi, xiw, J, fwall,
               kn, ks, beta, mu, mu_w, mu_lat, has_target, target_y, lateral, width, top_y, dt,
               skin):
@@ -81,14 +97,9 @@ def run_steps(nsteps, x, v, w, f, tq, r, m, inertia, x_ref, pi, pj, xi, xiw, J, 
     npc = 0
     nt = 0
     for _ in range(nsteps):
-        half_kick(v, w, f, tq, m, inertia, dt, J, fwall)
-        drift(x, v, dt)
-        if displacement_halfdiag(x, x_ref) > 0.5 * skin:
-            if periodic:
-                wrap_periodic(x, width)
-            pi, pj, xi = build_pairs(x, r, skin, periodic, width, pi, pj, xi)
-            x_ref[:, :] = x
-            rebuilds += 1
+        pi, pj, xi, rb = kick_drift_rebuild(x, v, w, f, tq, r, m, inertia, x_ref, pi, pj, xi, J,
+                                            fwall, dt, skin, periodic, width)
+        rebuilds += rb
         npc, nt = compute_forces(x, v, w, r, m, pi, pj, xi, xiw, kn, ks, beta, mu, mu_w, mu_lat,
                                  has_target, target_y, lateral, width, top_y, dt, f, tq,
                                  fwall)

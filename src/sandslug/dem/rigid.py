@@ -254,9 +254,7 @@ def run_rigid_target(spec: Spec, progress: Progress = None, frames: int | None =
     once every disc has left the target and moves away from it after the loading time ε_s H/v_0.
     Raises :class:`BlowUpError` on NaN or a disc leaving the domain.
     """
-    from pathlib import Path
-
-    from ..driver import drive
+    from ..driver import run_spec_stepper
 
     wall0 = time.perf_counter()
     sand = spec.sand
@@ -265,19 +263,12 @@ def run_rigid_target(spec: Spec, progress: Progress = None, frames: int | None =
     t_end = t_end_bar * sand.time_unit
     n_total = int(math.ceil(t_end / st.dt - 1e-9))
     every = spec.run.sample_every or max(1, n_total // DEFAULT_SAMPLES)
-    n_frames = spec.run.frames if frames is None else frames
-    history, frames_done = None, 0
-    if resume is not None:
-        st.restore(resume["state"])
-        history, frames_done = resume["history"], int(resume["meta"].get("n_frames", 0))
-    ck = None
-    if out is not None and spec.run.checkpoint_every:
-        ck = Path(out) / "checkpoints"
-        ck.mkdir(parents=True, exist_ok=True)
+    if frames is not None:
+        from ..spec import with_overrides
+
+        spec = with_overrides(spec, {"run": {"frames": frames}})
     try:
-        res = drive(st, t_end, every * st.dt, progress=progress, checkpoint_dir=ck,
-                    checkpoint_every=spec.run.checkpoint_every, n_frames=n_frames,
-                    history=history, frames_done=frames_done, frame_sink=frame_sink)
+        res = run_spec_stepper(st, spec, t_end, every * st.dt, progress, out, frame_sink, resume)
     except BlowUpError as err:  # keep what the run produced up to here, with derived columns
         if getattr(err, "history", None):
             err.history = _finish_history(err.history, sand.time_unit)

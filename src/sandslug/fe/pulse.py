@@ -248,9 +248,7 @@ def run_pulse_model(spec, model: S.FEModel, progress: Progress = None,
     """:func:`run_pulse` on a given model; ``t_end`` overrides the spec's; ``profile(x_1)``: a
     lateral shape of the pressure, p = p_0 profile(x_1) (validation; None: uniform). Runs
     through the shared time loop (checkpoints, signals, ``resume``)."""
-    from pathlib import Path
-
-    from ..driver import drive
+    from ..driver import run_spec_stepper
 
     sand = spec.sand
     st = PulseStepper(spec, model, profile)
@@ -259,17 +257,7 @@ def run_pulse_model(spec, model: S.FEModel, progress: Progress = None,
                  else default_t_end(spec, model))
     n_total = max(1, int(math.ceil(t_end / st.dt - 1e-9)))
     every = spec.run.sample_every or max(1, n_total // 2000)
-    history, frames_done = None, 0
-    if resume is not None:
-        st.restore(resume["state"])
-        history, frames_done = resume["history"], int(resume["meta"].get("n_frames", 0))
-    ck = None
-    if out is not None and spec.run.checkpoint_every:
-        ck = Path(out) / "checkpoints"
-        ck.mkdir(parents=True, exist_ok=True)
-    res = drive(st, t_end, every * st.dt, progress=progress, checkpoint_dir=ck,
-                checkpoint_every=spec.run.checkpoint_every, n_frames=int(spec.run.frames or 0),
-                history=history, frames_done=frames_done, frame_sink=frame_sink)
+    res = run_spec_stepper(st, spec, t_end, every * st.dt, progress, out, frame_sink, resume)
     h = {k: np.asarray(v, dtype=float) for k, v in res.history.items()}
     I0 = sand.I0
     mom_err = float(np.max(np.abs(h["P_s"] + h["I_t"] - h["I_f"])) / I0)
