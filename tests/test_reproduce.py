@@ -127,3 +127,10 @@ def test_compare_rows():
     assert report.compare({"paper": 1.5, "ours": 1.1, "tol": 0.1})[1] == "bad"
     assert report.compare({"paper": [1.05, 1.1], "ours": 1.07, "tol": 0.05})[1] == "ok"
     assert report.compare({"paper": "steep", "ours": 0.4, "tol": None})[1] == "na"
+
+
+def test_cli_unknown_figure_exit_2(cli, tmp_path):
+    r = cli("reproduce", "7", "--out", tmp_path / "o")
+    assert r.returncode == 2
+    err = r.stderr.strip()
+    assert err.startswith("error:") and "\n" not in err and "valid:" in err

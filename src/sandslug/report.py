@@ -16,6 +16,7 @@ from pathlib import Path
 
 from . import io
 
+WIDE = {"8", "9", "10", "12", "13", "14", "15", "16", "17"}  # figure above its table
 ORDER = ("5a", "5b", "6a", "6b", "8", "9", "10", "11", "12", "13", "14", "15", "16", "17")
 
 def _lookup(facts: list[dict], fig: str, prefix: str):
@@ -80,14 +81,20 @@ main{padding:10px 28px 40px 28px;max-width:1500px}
 section{background:#fff;border:1px solid #ddd;border-radius:6px;margin:18px 0;padding:14px 18px}
 section h2{margin:0 0 6px 0;font-size:18px;color:#1f3b57}
 .cap{font-size:13px;color:#555;margin:0 0 10px 0}
+*{box-sizing:border-box}
 .row{display:flex;gap:18px;align-items:flex-start;flex-wrap:wrap}
-.fig{flex:1 1 560px;max-width:760px}
+.fig{flex:1 1 520px;max-width:700px;min-width:0}
 .fig img{width:100%;height:auto;border:1px solid #eee}
-.tab{flex:1 1 420px;min-width:380px}
-table{border-collapse:collapse;width:100%;font-size:12.5px}
-th,td{border-bottom:1px solid #e4e4e4;padding:4px 6px;text-align:left;vertical-align:top}
+.tab{flex:1 1 440px;min-width:0}
+table{border-collapse:collapse;width:100%;font-size:12.5px;table-layout:fixed}
+col.q{width:46%}col.p{width:17%}col.o{width:15%}col.d{width:22%}
+th,td{border-bottom:1px solid #e4e4e4;padding:4px 6px;text-align:left;vertical-align:top;
+overflow-wrap:anywhere}
+.row.wide{flex-direction:column}.row.wide .fig{max-width:1150px;width:100%}
+.row.wide .tab{width:100%;max-width:1150px}
+td.long{font-size:11.5px;color:#555;background:#fafafa;border-bottom:1px solid #e4e4e4}
 th{background:#f0f3f6}
-td.num{text-align:right;white-space:nowrap;font-variant-numeric:tabular-nums}
+td.num{text-align:right;font-variant-numeric:tabular-nums}
 .ok{color:#176d2c;font-weight:600}.bad{color:#a3161a;font-weight:600}.na{color:#777}
 .note{color:#666;font-size:11.5px}
 .summary td,.summary th{font-size:13px}
@@ -133,16 +140,21 @@ def _fmt_val(v) -> str:
 
 
 def _table(rows: list[dict]) -> str:
-    out = ["<table><tr><th>quantity</th><th>paper</th><th>ours</th><th>deviation</th></tr>"]
+    out = ["<table><colgroup><col class=q><col class=p><col class=o><col class=d></colgroup>"
+           "<tr><th>quantity</th><th>paper</th><th>ours</th><th>deviation</th></tr>"]
     for r in rows:
         dev, verdict = compare(r)
         mark = {"ok": "✓", "bad": "✗", "na": ""}[verdict]
-        note = f'<div class="note">{html.escape(r["note"])}</div>' if r.get("note") else ""
+        long_note = r.get("note") and len(r["note"]) > 160
+        note = (f'<div class="note">{html.escape(r["note"])}</div>'
+                if r.get("note") and not long_note else "")
         out.append(f"<tr><td>{html.escape(r['quantity'])}{note}</td>"
                    f"<td class=num>{_fmt_val(r.get('paper'))}</td>"
                    f"<td class=num>{_fmt_val(r.get('ours'))}</td>"
                    f"<td class=num><span class={verdict}>{mark}</span> {html.escape(dev)}</td>"
                    "</tr>")
+        if long_note:
+            out.append(f"<tr><td class=long colspan=4>{html.escape(r['note'])}</td></tr>")
     out.append("</table>")
     return "\n".join(out)
 
@@ -152,6 +164,16 @@ def _img(path: Path) -> str:
         return "<p class=na>(no image)</p>"
     b64 = base64.b64encode(path.read_bytes()).decode("ascii")
     return f'<img alt="{html.escape(path.name)}" src="data:image/png;base64,{b64}">'
+
+
+def _aspect(path: Path) -> float:
+    """width/height of a PNG from its IHDR chunk (1 if unreadable)."""
+    try:
+        b = path.read_bytes()[16:24]
+        w, h = int.from_bytes(b[:4], "big"), int.from_bytes(b[4:], "big")
+        return w / h if h else 1.0
+    except OSError:
+        return 1.0
 
 
 def load_facts(out: Path) -> list[dict]:
@@ -184,8 +206,9 @@ def render(out: Path) -> str:
              "IJIE 63 (2014)</h1>",
              f"<p>{len(facts)} figures, {mode}, slug width W = "
              f"{meta.get('width_m', float('nan')) * 1e3:g} mm; {meta.get('coupled_points', 0)} "
-             f"coupled runs ({meta.get('failed', 0)} failed); coupled runs took "
-             f"{meta.get('runs_wall_s', 0):.0f} s with {meta.get('workers', '?')} workers; "
+             f"coupled runs ({meta.get('failed', 0)} failed; the last invocation ran "
+             f"{meta.get('ran', 0)} of them in {meta.get('runs_wall_s', 0):.0f} s with "
+             f"{meta.get('workers', '?')} workers, the others were reused from DIR/runs); "
              f"written {stamp}.</p>",
              f"<p>Comparisons with a numeric tolerance: <b>{n_ok}</b> agree (✓), "
              f"<b>{n_bad}</b> do not (✗); the others are qualitative statements, judged by "
@@ -200,9 +223,11 @@ def render(out: Path) -> str:
     parts.append("</ul></section>")
     for fc in facts:
         f = fc["fig"]
+        png = out / f"fig{f}.png"
+        wide = " wide" if f in WIDE or _aspect(png) > 1.7 else ""
         parts.append(f'<section id="fig{f}"><h2>{html.escape(fc["title"])}</h2>'
-                     f'<p class=cap>{html.escape(fc["caption"])}</p><div class=row>'
-                     f'<div class=fig>{_img(out / f"fig{f}.png")}</div>'
+                     f'<p class=cap>{html.escape(fc["caption"])}</p><div class="row{wide}">'
+                     f'<div class=fig>{_img(png)}</div>'
                      f'<div class=tab>{_table(fc["rows"])}</div></div></section>')
     parts.append("<section><h2>How this was made</h2><p class=cap>"
                  "<code>sandslug reproduce all --out DIR</code> (add <code>--quick</code> for the "
