@@ -134,3 +134,28 @@ def test_cli_unknown_figure_exit_2(cli, tmp_path):
     assert r.returncode == 2
     err = r.stderr.strip()
     assert err.startswith("error:") and "\n" not in err and "valid:" in err
+
+
+def test_coupled_figure_end_to_end(tmp_path, monkeypatch):
+    """Fig. 16 (G-IV, two cheap coupled runs in-process): files, regime, snapshots, resume."""
+    import sandslug.reproduce as R
+
+    make = R.Config.make
+    monkeypatch.setattr(R.Config, "make", classmethod(
+        lambda cls, quick: make(quick).__class__(**{**make(quick).__dict__, "width": 3e-3})))
+    files = reproduce(["16"], tmp_path, quick=True, workers=0, progress=False)
+    assert (tmp_path / "fig16.png").is_file() and (tmp_path / "fig16.nc").is_file()
+    facts = json.loads((tmp_path / "facts" / "fig16.json").read_text())
+    row = {r["quantity"]: r["ours"] for r in facts["rows"]}
+    assert row["regime shown by the coupled run"] == "IV"
+    with xr.open_dataset(tmp_path / "fig16.nc", engine="h5netcdf") as ds:
+        assert len(json.loads(ds.attrs["frames"])) == R.FRAMES - 1
+        assert float(ds["I_t_over_I0__run"].max()) > 1.0
+    meta = json.loads((tmp_path / "facts" / "meta.json").read_text())
+    assert meta["ran"] == 2 and meta["failed"] == 0
+    text = (tmp_path / "report.html").read_text()
+    assert text.count('src="data:image/png;base64,') == 1 and 'id="fig16"' in text
+    # a second call reuses both runs
+    reproduce(["16"], tmp_path, quick=True, workers=0, progress=False)
+    assert json.loads((tmp_path / "facts" / "meta.json").read_text())["ran"] == 0
+    assert tmp_path / "report.html" in files
