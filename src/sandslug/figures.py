@@ -130,14 +130,50 @@ def fig11(curves: dict, path: str | Path):
     _finish(fig, path)
 
 
-def plate_figure(name: str, t, pf, pt, frame_pngs: list, path: str | Path, title: str):
-    """Figs 12, 14–16: (a) p̄_f and p̄_t against t̄; (b) snapshots (the runs' frame PNGs)."""
-    nf = len(frame_pngs)
-    fig = plt.figure(figsize=(11, 7.6))
-    gs = fig.add_gridspec(2, max(nf, 1), height_ratios=[1.0, 1.35])
+def _snapshot(ax, sn: dict, h_face: float, v0: float, eps_D: float, ylim: float):
+    from matplotlib.collections import EllipseCollection, PolyCollection
+
+    art = {}
+    if "nodes" in sn:
+        xy = sn["nodes"] * 1e3
+        tri = np.asarray(sn["triangles"])
+        polys = xy[tri]
+        cy = polys[:, :, 1].mean(axis=1)
+        face = cy > xy[:, 1].max() - 1.05 * h_face * 1e3
+        epl = -np.nan_to_num(sn.get("eps_p_22", np.zeros(len(tri)))) / eps_D
+        core = PolyCollection(polys[~face], array=epl[~face], cmap="Blues", clim=(0, 1.0),
+                              edgecolors="none")
+        ax.add_collection(core)
+        ax.add_collection(PolyCollection(polys[face], facecolors="0.75", edgecolors="none",
+                                         hatch="////"))
+        art["core"] = core
+    if len(sn.get("disc_x", [])):
+        d = 2e3 * sn["disc_r"]
+        ec = EllipseCollection(d, d, np.zeros_like(d), units="xy", offsets=sn["disc_x"] * 1e3,
+                               offset_transform=ax.transData, array=sn["disc_speed"] / v0,
+                               cmap="YlOrRd", clim=(0, 1.0))
+        ax.add_collection(ec)
+        art["discs"] = ec
+    ax.autoscale_view()
+    ax.set_ylim(0, ylim)
+    ax.set_aspect("equal")
+    ax.set_title(rf"$\bar t$ = {sn['t_bar']:.2f}", fontsize=9)
+    ax.set_xlabel(r"$x_1$ (mm)", fontsize=8)
+    ax.tick_params(labelsize=7)
+    return art
+
+
+def plate_figure(name: str, t, pf, pt, snaps: list, path: str | Path, title: str,
+                 h_face: float = 1e-3, v0: float = 400.0, eps_D: float = 0.8):
+    """Figs 12, 14–16: (a) p̄_f and p̄_t against t̄; (b) snapshots ``snaps`` (dicts of arrays:
+    ``t_bar``, ``disc_x``, ``disc_r``, ``disc_speed``, ``nodes``, ``triangles``, ``eps_p_22``)."""
     from .reproduce import smooth
 
-    ax = fig.add_subplot(gs[0, :])
+    nf = len(snaps)
+    fig = plt.figure(figsize=(11, 8.2))
+    gs = fig.add_gridspec(2, max(nf, 1) + 1, height_ratios=[1.0, 1.5], hspace=0.32,
+                          width_ratios=[1.0] * max(nf, 1) + [0.12])
+    ax = fig.add_subplot(gs[0, :-1])
     ax.plot(t, pf, lw=0.4, color="C0", alpha=0.35)
     ax.plot(t, smooth(t, pf, 0.03), lw=1.0, color="C0", label=r"$\bar p_f$ (faint: as sampled)")
     ax.plot(t, pt, lw=0.9, color="C1", label=r"$\bar p_t$")
@@ -149,12 +185,23 @@ def plate_figure(name: str, t, pf, pt, frame_pngs: list, path: str | Path, title
     ax.set_title(f"(a) {name}, unattached: front and transmitted pressures", fontsize=10)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    for k, p in enumerate(frame_pngs):
+    ylim = max([float(np.max(sn["disc_x"][:, 1] + sn["disc_r"])) * 1e3 for sn in snaps
+                if len(sn.get("disc_x", []))] + [1.0])
+    art = {}
+    for k, sn in enumerate(snaps):
         a = fig.add_subplot(gs[1, k])
-        a.imshow(plt.imread(str(p)))
-        a.axis("off")
+        art = _snapshot(a, sn, h_face, v0, eps_D, ylim) or art
         if k == 0:
-            a.set_title("(b) snapshots", fontsize=10, loc="left")
+            a.set_ylabel(r"$x_2$ (mm)", fontsize=8)
+            a.set_title("(b) " + a.get_title(), fontsize=9)
+    if art:
+        sub = gs[1, -1].subgridspec(2, 1, hspace=0.35)
+        if "discs" in art:
+            fig.colorbar(art["discs"], cax=fig.add_subplot(sub[0])).set_label(
+                r"disc speed / $v_0$", fontsize=8)
+        if "core" in art:
+            fig.colorbar(art["core"], cax=fig.add_subplot(sub[1])).set_label(
+                r"core $-\varepsilon^p_{22}/\varepsilon_D$", fontsize=8)
     fig.suptitle(title, fontsize=11, y=0.97)
     _finish(fig, path)
 

@@ -274,6 +274,34 @@ class Runs:
     def frames(self, point) -> list[Path]:
         return sorted((self.dir(point) / "frames").glob("frame_*.png"))
 
+    def snapshots(self, point) -> list[dict]:
+        """The run's frames as arrays: t, disc positions/radii/speeds, mesh and ε_p,22."""
+        import re
+
+        import meshio
+
+        d = self.dir(point) / "frames"
+        out = []
+        for name in ("discs.pvd",):
+            p = d / name
+            if not p.exists():
+                return out
+            entries = re.findall(r'timestep="([^"]+)" part="0" file="([^"]+)"', p.read_text())
+            for t, f in entries:
+                k = f.split("_")[-1].split(".")[0]
+                dm = meshio.read(d / f)
+                mp = d / f"mesh_{k}.vtu"
+                snap = {"t": float(t), "disc_x": dm.points[:, :2],
+                        "disc_r": np.asarray(dm.point_data["radius"], float),
+                        "disc_speed": np.hypot(*np.asarray(dm.point_data["velocity"])[:, :2].T)}
+                if mp.exists():
+                    mm = meshio.read(mp)
+                    snap["nodes"] = mm.points[:, :2]
+                    snap["triangles"] = mm.cells[0].data
+                    snap["eps_p_22"] = np.asarray(mm.cell_data.get("eps_p_22", [None])[0], float)
+                out.append(snap)
+        return out
+
 
 # ---------------------------------------------------------------------------------------------
 # regime of a coupled run
@@ -749,10 +777,19 @@ def _plate_fig(out, cfg, runs, fig):
         return [f]
     t, pf, pt_ = h["t_bar"], h["p_f_bar"], h["p_t_bar"]
     frames = runs.frames(_snap(cfg, g))[1:]
-    figures.plate_figure(g, t, pf, pt_, frames, png,
+    snaps = runs.snapshots(_snap(cfg, g))[1:]
+    sp = json.loads(h["attrs"]["spec"])
+    from .spec import spec_from_dict
+
+    spec = spec_from_dict(sp)
+    for sn in snaps:
+        sn["t_bar"] = sn["t"] / spec.sand.time_unit
+    h_face = spec.target.face_thickness_for(spec.sand)
+    figures.plate_figure(g, t, pf, pt_, snaps, png,
                          f"Fig. {fig}: buffer plate {g} (σ̄_c = "
                          f"{P.REFERENCE_GEOMETRIES[g]['sigma_bar']:g}, H̄ = "
-                         f"{P.REFERENCE_GEOMETRIES[g]['H_bar']:g}), unattached")
+                         f"{P.REFERENCE_GEOMETRIES[g]['H_bar']:g}), unattached",
+                         h_face=h_face, v0=spec.sand.velocity, eps_D=spec.target.eps_D)
     ds = _curves_dataset({"run": {"x": ("t_bar", t), "p_f_bar": pf, "p_t_bar": pt_,
                                   "eps_c_over_eps_D": h["eps_c_over_eps_D"],
                                   "I_t_over_I0": h["I_t_over_I0"]}},
@@ -792,8 +829,8 @@ def _plate_fig(out, cfg, runs, fig):
         rows.append(_row("max plastic core strain / ε_D", 0.0,
                          _fmt(info.get("eps_c_plastic_max_over_eps_D"), 4), tol=None))
     caption = (f"(a) p̄_f, p̄_t against t̄ for the unattached {g}; (b) {len(frames)} snapshots "
-               f"from a run of the same spec to t̄ = {SNAP_T_END[g]:g} (discs coloured by speed, mesh by "
-               f"plastic strain ε_p,22); "
+               f"from a run of the same spec to t̄ = {SNAP_T_END[g]:g}: discs coloured by speed, the "
+               f"core by its compressive plastic strain −ε_p,22/ε_D, the face sheet hatched; "
                f"W = {cfg.width * 1e3:g} mm.")
     f = _write_facts(out, fig, f"Fig. {fig}: {g}, unattached", caption, rows, cfg)
     return [png, nc, f]
