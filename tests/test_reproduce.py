@@ -159,3 +159,19 @@ def test_coupled_figure_end_to_end(tmp_path, monkeypatch):
     reproduce(["16"], tmp_path, quick=True, workers=0, progress=False)
     assert json.loads((tmp_path / "facts" / "meta.json").read_text())["ran"] == 0
     assert tmp_path / "report.html" in files
+
+
+def test_a_failing_figure_leaves_the_others(tmp_path, monkeypatch):
+    import sandslug.reproduce as R
+
+    def boom(*a, **k):
+        raise RuntimeError("synthetic")
+
+    monkeypatch.setattr(R, "_fig6b", boom)
+    with pytest.raises(SandslugError) as e:
+        reproduce(["5a", "6b"], tmp_path, quick=True, workers=0, coupled=False, progress=False)
+    assert "6b" in str(e.value) and "\n" not in str(e.value)
+    assert (tmp_path / "fig5a.png").is_file()
+    text = (tmp_path / "report.html").read_text()
+    assert 'id="fig6b"' in text and "synthetic" in text
+    assert text.count('src="data:image/png;base64,') == 1

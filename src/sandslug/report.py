@@ -227,7 +227,7 @@ def render(out: Path) -> str:
         wide = " wide" if f in WIDE or _aspect(png) > 1.7 else ""
         parts.append(f'<section id="fig{f}"><h2>{html.escape(fc["title"])}</h2>'
                      f'<p class=cap>{html.escape(fc["caption"])}</p><div class="row{wide}">'
-                     f'<div class=fig>{_img(png)}</div>'
+                     f'<div class=fig>{"" if fc.get("failed") else _img(png)}</div>'
                      f'<div class=tab>{_table(fc["rows"])}</div></div></section>')
     parts.append("<section><h2>How this was made</h2><p class=cap>"
                  "<code>sandslug reproduce all --out DIR</code> (add <code>--quick</code> for the "

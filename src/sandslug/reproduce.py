@@ -998,14 +998,27 @@ def reproduce(figs: list[str], out: Path, quick: bool = False, workers: int = 2,
     stats = runs.run(pts, workers, scheduler, progress=progress) if pts else {"points": 0}
     t_runs = time.perf_counter() - t0
     files: list[Path] = []
+    broken: dict[str, str] = {}
     for f in names:
-        files += make_figure(f, out, cfg, runs)
+        try:
+            files += make_figure(f, out, cfg, runs)
+        except Exception as err:  # noqa: BLE001 — one figure's failure leaves the others
+            broken[f] = f"{type(err).__name__}: {err}"
+            files.append(_write_facts(out, f, f"Fig. {f}: not drawn", "drawing this figure "
+                                      f"failed: {broken[f]}", [_row(
+                                          "figure", "—", "failed", tol=None, note=broken[f])],
+                                      cfg, {"failed": True}))
     meta = {"figs": names, "quick": quick, "width_m": cfg.width, "workers": workers,
             "coupled_points": len(pts), "ran": stats.get("ran", 0),
             "failed": stats.get("failed", 0), "failures": stats.get("failures", {}),
+            "figures_failed": broken,
             "runs_wall_s": round(t_runs, 1),
             "total_wall_s": round(time.perf_counter() - t0, 1)}
     io.write_json(out / "facts" / "meta.json", meta)
     files.append(out / "facts" / "meta.json")
     files.append(report.write_report(out))
+    if broken:
+        raise SandslugError(f"figure(s) {', '.join(broken)} could not be drawn ("
+                            + "; ".join(f"{k}: {v}" for k, v in broken.items()).replace("\n", " ")
+                            + f"); the others and {out / 'report.html'} were written")
     return files
