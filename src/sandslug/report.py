@@ -60,7 +60,8 @@ def known(facts: list[dict]) -> list[tuple[str, str]]:
          f"{_v(lat)} I_0 from the slug on a rigid target (Fig. 13 table)."),
         ("Width of the slug",
          "The paper does not state W; the full set uses W = 10 mm, --quick 4 mm. A narrower "
-         "slug has fewer discs per row: numbers move by a few per cent between the two."),
+         "slug has fewer discs per row and noisier p_f: the two sets' I_t/I_0 differ by a few "
+         "hundredths to a tenth."),
         ("Time axis of Figs 8–10 (paper-notes C7)",
          "Drawn on t v_0/(ε_s H) = t̄/ε_s, on which the slug densifies on a rigid face at 1."),
         ("Regime of a coupled run (Figs 5a, 5b)",
