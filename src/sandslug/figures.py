@@ -70,7 +70,13 @@ def fig6b(slices: dict, coupled: dict, path: str | Path):
     _finish(fig, path)
 
 
-def block_pressures(panels: dict, path: str | Path, title: str):
+def _xlim(ax, t, cap):
+    t = np.asarray(t, float)
+    if len(t):
+        ax.set_xlim(0, min(float(t[-1]), cap))
+
+
+def block_pressures(panels: dict, path: str | Path, title: str, caps: dict | None = None):
     """Figs 8, 9: ``panels``: {label: (t_over_eps_s, p_f_bar, p_t_bar)} side by side."""
     n = max(1, len(panels))
     fig, axes = plt.subplots(1, n, figsize=(5.2 * n, 3.8), squeeze=False)
@@ -82,6 +88,8 @@ def block_pressures(panels: dict, path: str | Path, title: str):
                 label=r"$\bar p_f$ (faint: as sampled)")
         ax.plot(t, pt, lw=0.9, color="C1", label=r"$\bar p_t$")
         ax.axvline(1.0, color="grey", lw=0.6, ls=":")
+        if caps and label in caps:
+            _xlim(ax, t, caps[label])
         ax.set_xlabel(r"$t v_0/(\varepsilon_s H)$")
         ax.set_ylabel(r"$\bar p$")
         ax.set_title(label, fontsize=10)
@@ -91,13 +99,15 @@ def block_pressures(panels: dict, path: str | Path, title: str):
     _finish(fig, path)
 
 
-def block_momentum(panels: dict, path: str | Path):
+def block_momentum(panels: dict, path: str | Path, caps: dict | None = None):
     """Fig. 10: ``panels``: {label: {attachment: (t_over_eps_s, I_over_I0)}}."""
     n = max(1, len(panels))
     fig, axes = plt.subplots(1, n, figsize=(5.2 * n, 3.8), squeeze=False)
     for ax, (label, curves) in zip(axes[0], panels.items()):
         for att, (t, I) in curves.items():
             ax.plot(t, I, ATT_STYLE[att], lw=1.0, label=att)
+        if caps and label in caps and curves:
+            _xlim(ax, max((c[0] for c in curves.values()), key=len), caps[label])
         ax.axhline(1.0, color="grey", lw=0.6, ls=":")
         ax.set_xlabel(r"$t v_0/(\varepsilon_s H)$")
         ax.set_ylabel(r"$I_t/I_0$")

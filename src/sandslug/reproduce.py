@@ -673,10 +673,12 @@ def _fig89(out, cfg, runs, fig):
                                  "compressive pulse; unattached, the block lifts off then"))
     png, nc = out / f"fig{fig}.png", out / f"fig{fig}.nc"
     figures.block_pressures(panels, png, f"Fig. {fig}: sand against a steel block, {att}, "
-                            r"$v_0/\sqrt{E/\rho_m}$ = 0.08")
+                            r"$v_0/\sqrt{E/\rho_m}$ = 0.08",
+                            caps={k: (3.0 if "0.4" in k else 30.0) for k in panels})
     io.write_dataset(nc, _curves_dataset(curves, {"attachment": att}))
     caption = (f"p̄_f and p̄_t against t v_0/(ε_s H) (paper-notes C7) for the {att} steel block, "
-               f"c_b/H = 0.4 (a) and 50 (b), v_0 = 400 m/s, W = {cfg.width * 1e3:g} mm.")
+               f"c_b/H = 0.4 (a) and 50 (b), v_0 = 400 m/s, W = {cfg.width * 1e3:g} mm; drawn to "
+               "3 and 30 (the whole records are in the NetCDF).")
     f = _write_facts(out, fig, f"Fig. {fig}: block pressures, {att}", caption, rows, cfg)
     return [png, nc, f]
 
@@ -712,10 +714,11 @@ def _fig10(out, cfg, runs):
                                          f"{h['I_t_over_I0'][late].max():.2f}", tol=None))
         panels[f"{lab} c_b/H = {cb:g}"] = pc
     png, nc = out / "fig10.png", out / "fig10.nc"
-    figures.block_momentum(panels, png)
+    figures.block_momentum(panels, png, caps={k: (3.0 if "0.4" in k else 60.0) for k in panels})
     io.write_dataset(nc, _curves_dataset(curves))
     caption = ("I_t/I_0 against t v_0/(ε_s H) for the steel block, attached (dashed) and "
-               f"unattached, c_b/H = 0.4 (a) and 50 (b); W = {cfg.width * 1e3:g} mm.")
+               f"unattached, c_b/H = 0.4 (a) and 50 (b); W = {cfg.width * 1e3:g} mm; drawn to 3 "
+               "and 60 (the whole records are in the NetCDF).")
     f = _write_facts(out, "10", "Fig. 10: block transmitted momentum", caption, rows, cfg)
     return [png, nc, f]
 
