@@ -61,7 +61,8 @@ class SandSpec(_Section):
     wall_friction: Optional[float] = None  # μ against the target face / plate; None: `friction`
     # μ against the lateral walls x_1 = 0, W. They stand for the sand around the column (paper
     # §2: "the sand at the periphery constrains the lateral flow"), i.e. symmetry planes: no
-    # friction by default. With μ = 0.7 there they take ≈ 5 % of I_0 from a W = 10 mm slug.
+    # friction by default. With μ = 0.7 there they take a few per cent of I_0 from a W = 10 mm
+    # slug (2.8 % against a rigid target, 5 % on the G-III plate: docs/validation.md).
     lateral_friction: float = 0.0
 
     @field_validator("height", "width", "diameter", "density", "velocity", "stiffness",
