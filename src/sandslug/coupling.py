@@ -29,6 +29,8 @@ import math
 import numpy as np
 from numba import njit
 
+from .dem.contact import tangential_spring
+
 
 @njit(cache=True, inline="always")
 def _proj(px, py, ax, ay, bx, by):
@@ -150,12 +152,7 @@ def surface_forces(xd, vd, wd, r, m, xs_hist, top, xn, vn, kn, ks, beta, mu, dt,
             ft = 0.0
             if k == bk:
                 vt = rvx * tx + rvy * ty - wd[i] * R
-                xs = xs_hist[i] + vt * dt
-                ft = -ks * xs
-                cap = mu * abs(fn)
-                if abs(ft) > cap:  # Eq. (3.2)
-                    ft = cap if ft > 0.0 else -cap
-                    xs = -ft / ks if ks > 0.0 else 0.0
+                ft, xs = tangential_spring(xs_hist[i], vt, dt, ks, mu, fn)  # Eq. (3.2)
                 xs_hist[i] = xs
                 espring += 0.5 * ks * xs * xs
             fx = fn * nx + ft * tx

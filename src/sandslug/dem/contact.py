@@ -42,6 +42,19 @@ def damping_factor(e: float) -> float:
     return 2.0 * le / math.sqrt(math.pi**2 + le**2)
 
 
+@njit(cache=True, inline="always")
+def tangential_spring(xs_old, vt, dt, ks, mu, fn):
+    """Eq. (3.2): the tangential spring advanced by the slip rate vt over dt, capped at μ|F_n|
+    (on slip the spring is rescaled so that |F_s| = μ|F_n|). Returns (F_s, new spring)."""
+    xs = xs_old + vt * dt
+    ft = -ks * xs
+    cap = mu * abs(fn)
+    if abs(ft) > cap:
+        ft = cap if ft > 0.0 else -cap
+        xs = -ft / ks if ks > 0.0 else 0.0
+    return ft, xs
+
+
 @njit(cache=True)
 def _plane(nx, ny, gap, vx, vy, wi, ri, mi, xs_old, kn, ks, beta, mu, dt):
     """A disc (velocity (vx, vy), spin wi, radius ri, mass mi) against a static plane with unit
@@ -58,12 +71,7 @@ def _plane(nx, ny, gap, vx, vy, wi, ri, mi, xs_old, kn, ks, beta, mu, dt):
     ddelta = -(vx * nx + vy * ny)
     vt = vx * tx + vy * ty - wi * ri
     fn = kn * delta + beta * math.sqrt(kn * mi) * ddelta  # Eq. (3.1), m_eff = m_p
-    xs = xs_old + vt * dt
-    ft = -ks * xs
-    cap = mu * abs(fn)
-    if abs(ft) > cap:  # Eq. (3.2): slip, rescale the spring
-        ft = cap if ft > 0.0 else -cap
-        xs = -ft / ks if ks > 0.0 else 0.0
+    ft, xs = tangential_spring(xs_old, vt, dt, ks, mu, fn)  # Eq. (3.2)
     return fn * nx + ft * tx, fn * ny + ft * ty, -ri * ft, xs, True
 
 
@@ -101,12 +109,7 @@ def pair_forces(x, v, w, r, m, pi, pj, xi, kn, ks, beta, mu, periodic, width, dt
         vt = dvx * tx + dvy * ty - (w[i] * r[i] + w[j] * r[j])
         meff = m[i] * m[j] / (m[i] + m[j])
         fn = kn * delta + beta * math.sqrt(kn * meff) * ddelta  # Eq. (3.1)
-        xs = xi[k] + vt * dt
-        ft = -ks * xs
-        cap = mu * abs(fn)
-        if abs(ft) > cap:  # Eq. (3.2)
-            ft = cap if ft > 0.0 else -cap
-            xs = -ft / ks if ks > 0.0 else 0.0
+        ft, xs = tangential_spring(xi[k], vt, dt, ks, mu, fn)  # Eq. (3.2)
         xi[k] = xs
         fx = fn * nx + ft * tx
         fy = fn * ny + ft * ty

@@ -344,18 +344,7 @@ def _advance(x, v, m, f_int, f_ext, tri, mat, mtab, area0, sig, epsp,
             sig[e, 2] = t33
             sig[e, 3] = t12
             # internal forces f_int = A B^T σ on x^{n+1}: f_a = ½ (σ11 b_a + σ12 c_a, σ12 b_a + σ22 c_a)
-            b1 = y2 - y3
-            b2 = y3 - y1
-            b3 = y1 - y2
-            c1 = x3 - x2
-            c2 = x1 - x3
-            c3 = x2 - x1
-            f_int[n1, 0] += 0.5 * (t11 * b1 + t12 * c1)
-            f_int[n1, 1] += 0.5 * (t12 * b1 + t22 * c1)
-            f_int[n2, 0] += 0.5 * (t11 * b2 + t12 * c2)
-            f_int[n2, 1] += 0.5 * (t12 * b2 + t22 * c2)
-            f_int[n3, 0] += 0.5 * (t11 * b3 + t12 * c3)
-            f_int[n3, 1] += 0.5 * (t12 * b3 + t22 * c3)
+            _scatter_f_int(f_int, n1, n2, n3, x1, y1, x2, y2, x3, y3, t11, t22, t12)
         acc[A_D_PLASTIC] += dpl
         acc[A_D_VISCOUS] += dvi
         if last:
@@ -369,6 +358,23 @@ def _advance(x, v, m, f_int, f_ext, tri, mat, mtab, area0, sig, epsp,
             acc[A_BAD] = -2.0 - i
             return 1
     return 0
+
+
+@nb.njit(cache=True, inline="always")
+def _scatter_f_int(f_int, n1, n2, n3, x1, y1, x2, y2, x3, y3, t11, t22, t12):
+    """f_int += A B^T σ of a CST: f_a = ½ (σ11 b_a + σ12 c_a, σ12 b_a + σ22 c_a)."""
+    b1 = y2 - y3
+    b2 = y3 - y1
+    b3 = y1 - y2
+    c1 = x3 - x2
+    c2 = x1 - x3
+    c3 = x2 - x1
+    f_int[n1, 0] += 0.5 * (t11 * b1 + t12 * c1)
+    f_int[n1, 1] += 0.5 * (t12 * b1 + t22 * c1)
+    f_int[n2, 0] += 0.5 * (t11 * b2 + t12 * c2)
+    f_int[n2, 1] += 0.5 * (t12 * b2 + t22 * c2)
+    f_int[n3, 0] += 0.5 * (t11 * b3 + t12 * c3)
+    f_int[n3, 1] += 0.5 * (t12 * b3 + t22 * c3)
 
 
 @nb.njit(cache=True)
@@ -387,18 +393,7 @@ def _internal_forces(x, tri, sig, f_int):
         t11 = sig[e, 0]
         t22 = sig[e, 1]
         t12 = sig[e, 3]
-        b1 = y2 - y3
-        b2 = y3 - y1
-        b3 = y1 - y2
-        c1 = x3 - x2
-        c2 = x1 - x3
-        c3 = x2 - x1
-        f_int[n1, 0] += 0.5 * (t11 * b1 + t12 * c1)
-        f_int[n1, 1] += 0.5 * (t12 * b1 + t22 * c1)
-        f_int[n2, 0] += 0.5 * (t11 * b2 + t12 * c2)
-        f_int[n2, 1] += 0.5 * (t12 * b2 + t22 * c2)
-        f_int[n3, 0] += 0.5 * (t11 * b3 + t12 * c3)
-        f_int[n3, 1] += 0.5 * (t12 * b3 + t22 * c3)
+        _scatter_f_int(f_int, n1, n2, n3, x1, y1, x2, y2, x3, y3, t11, t22, t12)
 
 
 @nb.njit(cache=True)
