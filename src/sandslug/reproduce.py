@@ -426,6 +426,17 @@ def _first_time(t, mask):
     return float(t[i[0]]) if len(i) else None
 
 
+SLAP_NOTE = ("the paper's event: p̄_t first exceeds 1 (the face slaps into the foundation "
+             "through the densified core, §3.4); ε_c reaches 0.95 ε_D at t̄ = {}")
+
+
+def slap_time(t_bar, p_t_bar):
+    """The slap of §3.4: the first time the transmitted pressure exceeds the rigid-face sand
+    pressure p_0 (p̄_t > 1) — "a sudden increase in p_t to levels significantly above
+    ρ̄ρ_s v_0²/ε_s". None if it never does."""
+    return _first_time(t_bar, np.asarray(p_t_bar) > 1.0)
+
+
 def _fmt(x, nd=3):
     return None if x is None or (isinstance(x, float) and not math.isfinite(x)) else round(x, nd)
 
@@ -546,7 +557,8 @@ def _fig6a(out, cfg, runs):
             curves[f"coupled_{_safe(g)}_{a}"] = {"x": ("t_bar", h["t_bar"]),
                                                 "eps_c_over_eps_D": h["eps_c_over_eps_D"]}
             cmax[(g, a)] = (float(np.max(h["eps_c_over_eps_D"])),
-                            _first_time(h["t_bar"], h["eps_c_over_eps_D"] >= 0.95))
+                            _first_time(h["t_bar"], h["eps_c_over_eps_D"] >= 0.95),
+                            slap_time(h["t_bar"], h["p_t_bar"]))
     png, nc = out / "fig6a.png", out / "fig6a.nc"
     figures.fig6a({g: (r.t_bar, r.eps_c_over_eps_D) for g, r in lumped.items()}, coupled, png)
     io.write_dataset(nc, _curves_dataset(curves))
@@ -559,11 +571,11 @@ def _fig6a(out, cfg, runs):
                      tol=0.1))
     for a in ("unattached", "attached"):
         if ("G-I", a) in cmax:
-            rows.append(_row(f"G-I: slap at t̄, coupled {a}", 0.3, _fmt(cmax[("G-I", a)][1]),
-                             tol=0.15, note="first t̄ with ε_c ≥ 0.95 ε_D"))
+            rows.append(_row(f"G-I: slap at t̄, coupled {a}", 0.3, _fmt(cmax[("G-I", a)][2]),
+                             tol=0.15, note=SLAP_NOTE.format(_fmt(cmax[("G-I", a)][1]))))
         if ("G-II", a) in cmax:
-            rows.append(_row(f"G-II: slap at t̄, coupled {a}", 3.0, _fmt(cmax[("G-II", a)][1]),
-                             tol=0.15, note="first t̄ with ε_c ≥ 0.95 ε_D"))
+            rows.append(_row(f"G-II: slap at t̄, coupled {a}", 3.0, _fmt(cmax[("G-II", a)][2]),
+                             tol=0.15, note=SLAP_NOTE.format(_fmt(cmax[("G-II", a)][1]))))
         if ("G-III", a) in cmax:
             rows.append(_row(f"G-III: ε_c^max/ε_D, coupled {a}", 0.35,
                              _fmt(cmax[("G-III", a)][0]), tol=0.1,
@@ -807,12 +819,14 @@ def _plate_fig(out, cfg, runs, fig):
         m = (t > 0.08) & (t < 0.25)
         rows.append(_row("mean p̄_f for 0.08 < t̄ < 0.25", 1.0, _fmt(float(pf[m].mean())),
                          tol=0.15))
-        rows.append(_row("slap (core fully densified) at t̄", 0.3, _fmt(td), tol=0.15))
+        rows.append(_row("slap at t̄", 0.3, _fmt(slap_time(t, pt_)), tol=0.15,
+                         note=SLAP_NOTE.format(_fmt(td))))
         rows.append(_row("peak p̄_t after the slap (paper: well above 1)", "> 1",
                          _fmt(float(pt_.max())), tol=None))
     elif g == "G-II":
         rows.append(_row("slug densified (p_f drop) at t̄", 1.0, _fmt(ts), tol=0.2))
-        rows.append(_row("slap at t̄", 3.0, _fmt(td), tol=0.15))
+        rows.append(_row("slap at t̄", 3.0, _fmt(slap_time(t, pt_)), tol=0.15,
+                         note=SLAP_NOTE.format(_fmt(td))))
     elif g == "G-III":
         rows.append(_row("slug densified (p_f drop) at t̄", 1.0, _fmt(ts), tol=0.2))
         m = (t > 0.3) & (t < 2.0)
