@@ -89,3 +89,38 @@ def test_killed_sweep_resumes_without_recomputing(tmp_path):
     assert len(after) == 6
     assert all(after[k] == v for k, v in done.items())  # finished points were not recomputed
     # the point in flight when the sweep was killed left only a temporary folder, never counted
+
+
+def test_worker_killed_mid_run_loses_only_its_point(tmp_path):
+    import os
+
+    import psutil
+
+    f = _write(tmp_path, SWEEP.replace("[0, 1, 2, 3]", "[0, 1, 2, 3, 4, 5]"))
+    out = tmp_path / "out"
+    p = subprocess.Popen([sys.executable, "-m", "sandslug.cli", "sweep", str(f), "--out",
+                          str(out), "--workers", "1"], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    t0 = time.time()
+    while time.time() - t0 < 180:
+        if (out / "points").exists() and len(_finished(out)) >= 2:
+            break
+        time.sleep(0.05)
+    before = _finished(out)
+    # the Dask worker process: spawned by the sweep's LocalCluster
+    workers = [c for c in psutil.Process(p.pid).children(recursive=True)
+               if "spawn_main" in " ".join(c.cmdline())]
+    assert workers
+    for w in workers:
+        try:
+            os.kill(w.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    stdout, stderr = p.communicate(timeout=300)
+    after = _finished(out)
+    assert len(after) + len(list((out / "failed").glob("*.json"))) == 6, stdout + stderr
+    assert all(after[k] == v for k, v in before.items())  # finished points untouched
+    # whatever the kill cost is recovered by running the sweep again
+    r = subprocess.run([sys.executable, "-m", "sandslug.cli", "sweep", str(f), "--out", str(out),
+                        "--workers", "1"], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0 and len(_finished(out)) == 6, r.stdout + r.stderr
