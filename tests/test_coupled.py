@@ -1,7 +1,6 @@
 """Coupled discs + FE structure (§3.1, 3.4): momentum, the core's crush against the lumped model,
 attachment-independence of the compression, an elastic-only core, resume bit for bit."""
 
-import os
 import signal
 import subprocess
 import sys
@@ -145,3 +144,25 @@ def test_energy_accounting_is_consistent(g3_runs):
     # the core's plastic work is at least σ_c × its permanent compression × c (per unit area)
     d = sp.target.plate(sp.sand)
     assert h["fe_plastic"][-1] >= 0.95 * d.sigma_c * h["eps_c_plastic"][-1] * d.c
+
+
+@pytest.mark.parametrize("attachment", ["unattached", "attached"])
+def test_thick_block_impulsive_limit(attachment):
+    # c_b/H = 50 (τ̄ ≈ 0.2): the load ends long before the wave reaches the foundation; the
+    # unattached block bounces off with I_t → 2 I_0, the attached one oscillates about I_0
+    # (paper §3.3, Figs 10b, 11)
+    from sandslug.diagnostics import I_t_avg
+
+    sp = with_overrides(load_preset("block"), {"sand": {"width": 3e-3},
+                                               "target": {"cb_over_H": 50.0,
+                                                          "attachment": attachment}})
+    r = run_coupled(sp)
+    h = r.history
+    assert r.info["momentum_balance_error"] < 1e-9
+    I0 = sp.sand.I0
+    if attachment == "unattached":
+        assert 1.9 < h["I_t"][-1] / I0 < 2.3
+    else:
+        avg, periods, _ = I_t_avg(h["t"], h["I_t"], h["p_f"], sp.sand.p0)
+        assert periods >= 5 and 0.9 < avg / I0 < 1.15
+        assert h["I_t"].max() / I0 > 1.8  # the transient maximum equals the unattached one

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-
 from . import diagnostics, io, plots
 from .result import SimResult
 from .spec import Spec

@@ -25,7 +25,7 @@ def _boundaries(ax, ds, **kw):
     return ax.contour(x, y, r, levels=[1.5, 2.5, 3.5], **kw)
 
 
-def regime_map_figure(ds, path: str | Path, reference: "xarray.Dataset | None" = None,
+def regime_map_figure(ds, path: str | Path, reference=None,
                       spots: list[dict] | None = None, title: str | None = None):
     """Fig. 5: the four regimes shaded, boundaries, ε_c^max/ε_D contours in regime III, G-I…G-IV.
 

@@ -454,7 +454,7 @@ def _fig5(out, cfg, runs, fig):
     ds = regime_map(psi=psi, n=cfg.map_n)
     ref = regime_map(psi=P.PSI, n=cfg.map_n) if fig == "5b" else None
     H_list = cfg.spot_H_a if fig == "5a" else cfg.spot_H_b
-    spots, rows_spot = [], []
+    spots = []
     lum = regime_map(sigma_bar=np.array(sorted({s for _, s in spot_points(cfg, psi, H_list)})),
                      H_bar=np.array(sorted(set(H_list)), float), psi=psi)
     for hb, s in spot_points(cfg, psi, H_list):

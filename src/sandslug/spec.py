@@ -427,19 +427,24 @@ def spec_from_dict(data: dict, source: str = "") -> Spec:
         raise SpecError(_format_validation_error(err, source)) from None
 
 
-def load_spec_file(path: str | Path) -> Spec:
+def read_toml(path: str | Path, what: str = "spec") -> dict:
+    """A TOML file as a dict; a missing, unreadable or malformed file is a one-line SpecError
+    (the TOML parser's message names the line)."""
     p = Path(path)
     if not p.exists():
-        raise SpecError(f"spec file {str(p)!r} does not exist", "spec")
+        raise SpecError(f"{what} file {str(p)!r} does not exist", what)
     if not p.is_file():
-        raise SpecError(f"spec file {str(p)!r} is not a file", "spec")
+        raise SpecError(f"{what} file {str(p)!r} is not a file", what)
     try:
-        data = tomllib.loads(p.read_text())
+        return tomllib.loads(p.read_text())
     except tomllib.TOMLDecodeError as err:
-        raise SpecError(f"{p}: malformed TOML: {err}", "spec") from None
+        raise SpecError(f"{p}: malformed TOML: {err}", what) from None
     except UnicodeDecodeError:
-        raise SpecError(f"{p}: not a UTF-8 text file", "spec") from None
-    return spec_from_dict(data, source=str(p))
+        raise SpecError(f"{p}: not a UTF-8 text file", what) from None
+
+
+def load_spec_file(path: str | Path) -> Spec:
+    return spec_from_dict(read_toml(path, "spec"), source=str(path))
 
 
 def load_preset(name: str) -> Spec:

@@ -32,7 +32,6 @@ import hashlib
 import itertools
 import json
 import shutil
-import tomllib
 import traceback
 import uuid
 from pathlib import Path
@@ -42,7 +41,8 @@ import numpy as np
 
 from . import io
 from .errors import SandslugError, SpecError
-from .spec import RunSpec, SandSpec, Spec, TargetSpec, load_preset, load_spec_file, with_overrides
+from .spec import (RunSpec, SandSpec, Spec, TargetSpec, load_preset, load_spec_file, read_toml,
+                   with_overrides)
 
 SECTIONS = {"sand": SandSpec, "target": TargetSpec, "run": RunSpec}
 SUMMARY_VARS = ("I_t_max_over_I0", "I_t_avg_over_I0", "I_t_final_over_I0", "eps_c_max",
@@ -105,12 +105,7 @@ class Sweep:
 
 def load_sweep(path: str | Path) -> Sweep:
     p = Path(path)
-    if not p.is_file():
-        raise SpecError(f"sweep file {str(p)!r} does not exist", "sweep")
-    try:
-        data = tomllib.loads(p.read_text())
-    except tomllib.TOMLDecodeError as err:
-        raise SpecError(f"{p}: malformed TOML: {err}", "sweep") from None
+    data = read_toml(p, "sweep")
     unknown = set(data) - {"base", "grid", "points", "run", "name"}
     if unknown:
         raise SpecError(f"{p}: unknown top-level key(s) {sorted(unknown)}; valid: base, grid, "

@@ -75,6 +75,16 @@ def _plane(nx, ny, gap, vx, vy, wi, ri, mi, xs_old, kn, ks, beta, mu, dt):
     return fn * nx + ft * tx, fn * ny + ft * ty, -ri * ft, xs, True
 
 
+@njit(cache=True, inline="always")
+def pair_separation(x, i, j, periodic, width):
+    """(dx, dy) = x_i − x_j, the minimum image in x_1 when periodic."""
+    dx = x[i, 0] - x[j, 0]
+    dy = x[i, 1] - x[j, 1]
+    if periodic:
+        dx -= width * np.rint(dx / width)
+    return dx, dy
+
+
 @njit(cache=True)
 def pair_forces(x, v, w, r, m, pi, pj, xi, kn, ks, beta, mu, periodic, width, dt, f, tq):
     """Add disc–disc contact forces of the pair list (pi, pj) into f (N, 2) and tq (N,).
@@ -87,10 +97,7 @@ def pair_forces(x, v, w, r, m, pi, pj, xi, kn, ks, beta, mu, periodic, width, dt
     for k in range(pi.shape[0]):
         i = pi[k]
         j = pj[k]
-        dx = x[i, 0] - x[j, 0]
-        dy = x[i, 1] - x[j, 1]
-        if periodic:
-            dx -= width * np.rint(dx / width)
+        dx, dy = pair_separation(x, i, j, periodic, width)
         d2 = dx * dx + dy * dy
         rs = r[i] + r[j]
         if d2 >= rs * rs:
@@ -197,10 +204,7 @@ def contact_energy(x, r, pi, pj, xi, xiw, kn, ks, has_target, target_y, lateral,
     for k in range(pi.shape[0]):
         i = pi[k]
         j = pj[k]
-        dx = x[i, 0] - x[j, 0]
-        dy = x[i, 1] - x[j, 1]
-        if periodic:
-            dx -= width * np.rint(dx / width)
+        dx, dy = pair_separation(x, i, j, periodic, width)
         d = math.sqrt(dx * dx + dy * dy)
         delta = r[i] + r[j] - d
         if delta > 0.0:

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 
 from ..spec import load_preset, with_overrides
 from . import materials as M

@@ -90,12 +90,6 @@ def _flow(se, ep, ik, ikH, Y0, epsD, H, hard):
     if se > 0.0:
         return lam
     return -lam
-    if a <= Y0:
-        return 0.0
-    lam = (a - Y0) / k
-    if se > 0.0:
-        return lam
-    return -lam
 
 
 @nb.njit(cache=True, inline="always")
@@ -361,6 +355,15 @@ def _advance(x, v, m, f_int, f_ext, tri, mat, mtab, area0, sig, epsp,
 
 
 @nb.njit(cache=True, inline="always")
+def _element_nodes(x, tri, e):
+    """Node indices and coordinates of triangle e on configuration x."""
+    n1 = tri[e, 0]
+    n2 = tri[e, 1]
+    n3 = tri[e, 2]
+    return n1, n2, n3, x[n1, 0], x[n1, 1], x[n2, 0], x[n2, 1], x[n3, 0], x[n3, 1]
+
+
+@nb.njit(cache=True, inline="always")
 def _scatter_f_int(f_int, n1, n2, n3, x1, y1, x2, y2, x3, y3, t11, t22, t12):
     """f_int += A B^T σ of a CST: f_a = ½ (σ11 b_a + σ12 c_a, σ12 b_a + σ22 c_a)."""
     b1 = y2 - y3
@@ -381,15 +384,7 @@ def _scatter_f_int(f_int, n1, n2, n3, x1, y1, x2, y2, x3, y3, t11, t22, t12):
 def _internal_forces(x, tri, sig, f_int):
     f_int[:, :] = 0.0
     for e in range(tri.shape[0]):
-        n1 = tri[e, 0]
-        n2 = tri[e, 1]
-        n3 = tri[e, 2]
-        x1 = x[n1, 0]
-        y1 = x[n1, 1]
-        x2 = x[n2, 0]
-        y2 = x[n2, 1]
-        x3 = x[n3, 0]
-        y3 = x[n3, 1]
+        n1, n2, n3, x1, y1, x2, y2, x3, y3 = _element_nodes(x, tri, e)
         t11 = sig[e, 0]
         t22 = sig[e, 1]
         t12 = sig[e, 3]
@@ -425,15 +420,7 @@ def _critical_dt(x, tri, mat, mtab, area0, foam_strain):
     foam elements are taken compressed uniaxially by ``foam_strain`` if that is smaller."""
     best = 1e300
     for e in range(tri.shape[0]):
-        n1 = tri[e, 0]
-        n2 = tri[e, 1]
-        n3 = tri[e, 2]
-        x1 = x[n1, 0]
-        y1 = x[n1, 1]
-        x2 = x[n2, 0]
-        y2 = x[n2, 1]
-        x3 = x[n3, 0]
-        y3 = x[n3, 1]
+        n1, n2, n3, x1, y1, x2, y2, x3, y3 = _element_nodes(x, tri, e)
         a2 = (x2 - x1) * (y3 - y1) - (x3 - x1) * (y2 - y1)
         l1 = (x2 - x1) ** 2 + (y2 - y1) ** 2
         l2 = (x3 - x2) ** 2 + (y3 - y2) ** 2

@@ -129,7 +129,7 @@ def solve(sigma_bar: float, H_bar: float, psi: float = P.PSI, m_bar: float = P.M
     """
     g = P.Groups(sigma_bar=sigma_bar, H_bar=H_bar, psi=psi, m_bar=m_bar, rho_bar=rho_bar,
                  eps_D=eps_D, rho_max=rho_max)
-    es, eD, Hb, mb = g.eps_s, g.eps_D, g.H_bar, g.m_bar
+    es, Hb, mb = g.eps_s, g.H_bar, g.m_bar
     sf_dense = 1.0 / Hb  # s̄_f at full core densification (C1)
 
     if g.sigma_bar >= 1.0:  # Case II (C2): regime IV
