@@ -73,20 +73,31 @@ def velocity_gradient(x1, y1, x2, y2, x3, y3, v1x, v1y, v2x, v2y, v3x, v3y, half
 
 
 @nb.njit(cache=True, inline="always")
-def hughes_winget(s11, s22, s12, dt, L12, L21):
-    """The in-plane stress rotated by R = (I − dt W/2)^{−1}(I + dt W/2), W_12 = (L12 − L21)/2
-    (σ_33 is unchanged)."""
+def spin_rotation(dt, L12, L21):
+    """(cos², sin², cos sin) of R = (I − dt W/2)^{−1}(I + dt W/2), W_12 = (L12 − L21)/2: the
+    Hughes–Winget rotation of the step (one per element: a quad's four points share it)."""
     aw = 0.25 * dt * (L12 - L21)
     den = 1.0 / (1.0 + aw * aw)
     cs = (1.0 - aw * aw) * den
     sn = 2.0 * aw * den
-    cc = cs * cs
-    ss = sn * sn
-    csn = cs * sn
+    return cs * cs, sn * sn, cs * sn
+
+
+@nb.njit(cache=True, inline="always")
+def rotate(s11, s22, s12, cc, ss, csn):
+    """The in-plane stress rotated by the :func:`spin_rotation` (cc, ss, csn); σ_33 unchanged."""
     r11 = cc * s11 + 2.0 * csn * s12 + ss * s22
     r22 = ss * s11 - 2.0 * csn * s12 + cc * s22
     r12 = -csn * s11 + (cc - ss) * s12 + csn * s22
     return r11, r22, r12
+
+
+@nb.njit(cache=True, inline="always")
+def hughes_winget(s11, s22, s12, dt, L12, L21):
+    """The in-plane stress rotated by R = (I − dt W/2)^{−1}(I + dt W/2), W_12 = (L12 − L21)/2
+    (σ_33 is unchanged)."""
+    cc, ss, csn = spin_rotation(dt, L12, L21)
+    return rotate(s11, s22, s12, cc, ss, csn)
 
 
 @nb.njit(cache=True, inline="always")

@@ -37,7 +37,7 @@ import numba as nb
 from . import constitutive as C
 from .constitutive.elastic import predictor
 from .constitutive.layout import E, K_LAM, K_MU, KIND, NU, RHO
-from .cst import energy_density, hughes_winget
+from .cst import energy_density, rotate, spin_rotation
 
 G = 1.0 / math.sqrt(3.0)  # Gauss abscissa
 # the Gauss points (ξ_g, η_g), point g next to node g
@@ -90,6 +90,36 @@ def quad_gather(x, v, quad, q):
             x[n0, 0], x[n0, 1], x[n1, 0], x[n1, 1], x[n2, 0], x[n2, 1], x[n3, 0], x[n3, 1])
 
 
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def centre_forces(f_int, nodes, a1, a2, b1, b2, P, Q, fx, fy):
+    """f_int += the quad's forces: the points' deviatoric sums fx, fy (4-tuples, one per node
+    of ``nodes``) plus the centre's dilatation P and shear Q times b^c (coefficients a, b of
+    x^{n+1}); returns det J there."""
+    n0, n1, n2, n3 = nodes
+    fx0, fx1, fx2, fx3 = fx
+    fy0, fy1, fy2, fy3 = fy
+    detc = a1 * b2 - b1 * a2
+    inv = 1.0 / detc
+    # b^c at the centre: ∂N/∂ξ = ¼ξ_I, ∂N/∂η = ¼η_I
+    bx0 = 0.25 * (-b2 + b1) * inv
+    bx1 = 0.25 * (b2 + b1) * inv
+    bx2 = 0.25 * (b2 - b1) * inv
+    bx3 = 0.25 * (-b2 - b1) * inv
+    by0 = 0.25 * (a2 - a1) * inv
+    by1 = 0.25 * (-a2 - a1) * inv
+    by2 = 0.25 * (-a2 + a1) * inv
+    by3 = 0.25 * (a2 + a1) * inv
+    f_int[n0, 0] += fx0 + P * bx0 + Q * by0
+    f_int[n0, 1] += fy0 + P * by0 + Q * bx0
+    f_int[n1, 0] += fx1 + P * bx1 + Q * by1
+    f_int[n1, 1] += fy1 + P * by1 + Q * bx1
+    f_int[n2, 0] += fx2 + P * bx2 + Q * by2
+    f_int[n2, 1] += fy2 + P * by2 + Q * bx2
+    f_int[n3, 0] += fx3 + P * bx3 + Q * by3
+    f_int[n3, 1] += fy3 + P * by3 + Q * bx3
+    return detc
+
+
 @nb.njit(cache=True, error_model="numpy")
 def quad_forces(f_int, n0, n1, n2, n3, x0, y0, x1, y1, x2, y2, x3, y3, sig, r0):
     """f_int += the SRI forces (module docstring) of the quad with nodes n0 … n3 on (x_I, y_I),
@@ -119,26 +149,26 @@ def quad_forces(f_int, n0, n1, n2, n3, x0, y0, x1, y1, x2, y2, x3, y3, sig, r0):
         fy1 -= s * (xx * de1 - xe * dx1)
         fy2 -= s * (xx * de2 - xe * dx2)
         fy3 -= s * (xx * de3 - xe * dx3)
-    detc = a1 * b2 - b1 * a2
-    inv = 1.0 / detc
-    # b^c at the centre: ∂N/∂ξ = ¼ξ_I, ∂N/∂η = ¼η_I
-    bx0 = 0.25 * (-b2 + b1) * inv
-    bx1 = 0.25 * (b2 + b1) * inv
-    bx2 = 0.25 * (b2 - b1) * inv
-    bx3 = 0.25 * (-b2 - b1) * inv
-    by0 = 0.25 * (a2 - a1) * inv
-    by1 = 0.25 * (-a2 - a1) * inv
-    by2 = 0.25 * (-a2 + a1) * inv
-    by3 = 0.25 * (a2 + a1) * inv
-    f_int[n0, 0] += fx0 + P * bx0 + Q * by0
-    f_int[n0, 1] += fy0 + P * by0 + Q * bx0
-    f_int[n1, 0] += fx1 + P * bx1 + Q * by1
-    f_int[n1, 1] += fy1 + P * by1 + Q * bx1
-    f_int[n2, 0] += fx2 + P * bx2 + Q * by2
-    f_int[n2, 1] += fy2 + P * by2 + Q * bx2
-    f_int[n3, 0] += fx3 + P * bx3 + Q * by3
-    f_int[n3, 1] += fy3 + P * by3 + Q * bx3
-    return detc
+    return centre_forces(f_int, (n0, n1, n2, n3), a1, a2, b1, b2, P, Q,
+                         (fx0, fx1, fx2, fx3), (fy0, fy1, fy2, fy3))
+
+
+@nb.njit(cache=True)
+def quad_elastic_energy(x, quad, mat, mtab, sig):
+    """Σ_g A_g ½ σ:L:σ (isotropic compliance, Eq. 3.11) on configuration x."""
+    tot = 0.0
+    for q in range(quad.shape[0]):
+        a1, a2, a3 = coefficients(x[quad[q, 0], 0], x[quad[q, 1], 0], x[quad[q, 2], 0],
+                                  x[quad[q, 3], 0])
+        b1, b2, b3 = coefficients(x[quad[q, 0], 1], x[quad[q, 1], 1], x[quad[q, 2], 1],
+                                  x[quad[q, 3], 1])
+        k = mat[q]
+        for g in range(4):
+            r = 4 * q + g
+            det = jacobian(a1, a2, a3, b1, b2, b3, XI_G[g], ETA_G[g])[4]
+            tot += 0.5 * det * energy_density(sig[r, 0], sig[r, 1], sig[r, 2], sig[r, 3],
+                                              mtab[k, E], mtab[k, NU])
+    return tot
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -146,11 +176,16 @@ def quad_elements(fs, fm, mcon, law, dt, last):
     """The quad element loop (module docstring) of one step, after the node update (x = x^{n+1},
     v = v^{n+1/2}, f_int zeroed): the stresses and histories of every Gauss point, f_int^{n+1}.
     Returns (bad, eel, dpl, dvi): the first inverted quad (−1: none), the elastic energy of σ^n on
-    x^n (``last`` only), the plastic and the viscous dissipation of the step."""
+    x^n (``last`` only), the plastic and the viscous dissipation of the step.
+
+    One pass per quad: the centre's gradient and spin (one rotation for the four points), then
+    at each point the deviatoric normal rate on the mid-step configuration, the stress, and its
+    share of the forces on x^{n+1} (:func:`quad_forces`' sums, with the same Jacobians)."""
     x, v, sig, hist, f_int = fs.x, fs.v, fs.sig, fs.hist, fs.f_int
     quad, mat, mtab = fm.quad, fm.mat, fm.mtab
     half = 0.5 * dt
-    eel = 0.0
+    # the elastic energy of σ^n on x^n = x^{n+1} − dt v, before σ is updated
+    eel = quad_elastic_energy(x - dt * v, quad, mat, mtab, sig) if last else 0.0
     dpl = 0.0
     dvi = 0.0
     for q in range(quad.shape[0]):
@@ -171,18 +206,18 @@ def quad_elements(fs, fm, mcon, law, dt, last):
         L21, L22 = gradient(a1, a2, b1, b2, detc, q1, q2, q3, 0.0, 0.0)
         dil = 0.5 * (L11 + L22)
         g12 = (L12 + L21) * dt  # engineering shear increment 2 D_12 dt
+        cc, ss, csn = spin_rotation(dt, L12, L21)
         # the new configuration x^{n+1}
         A1, A2, A3 = coefficients(x0, x1, x2, x3)
         B1, B2, B3 = coefficients(y0, y1, y2, y3)
-        c1 = c2 = c3 = e1 = e2 = e3 = 0.0
-        if last:
-            # x^n = x^{n+1} − dt v for the elastic energy of σ^n
-            c1, c2, c3 = coefficients(x0 - dt * v0x, x1 - dt * v1x, x2 - dt * v2x, x3 - dt * v3x)
-            e1, e2, e3 = coefficients(y0 - dt * v0y, y1 - dt * v1y, y2 - dt * v2y, y3 - dt * v3y)
         k = mat[q]
         lk = law[k]
         lam = mcon[k, K_LAM]
         mu = mcon[k, K_MU]
+        fx0 = fx1 = fx2 = fx3 = 0.0
+        fy0 = fy1 = fy2 = fy3 = 0.0
+        P = 0.0
+        Q = 0.0
         for g in range(4):
             xi = XI_G[g]
             eta = ETA_G[g]
@@ -190,8 +225,10 @@ def quad_elements(fs, fm, mcon, law, dt, last):
             xx, xe, yx, ye, detm = jacobian(a1, a2, a3, b1, b2, b3, xi, eta)
             if not (detm > 0.0):
                 return q, eel, dpl, dvi
-            l11, l12 = gradient(xx, xe, yx, ye, detm, p1, p2, p3, xi, eta)
-            l21, l22 = gradient(xx, xe, yx, ye, detm, q1, q2, q3, xi, eta)
+            # ∂v_x/∂x and ∂v_y/∂y at the point (gradient()'s first and second components)
+            inv = 1.0 / detm
+            l11 = ((p1 + p3 * eta) * ye - (p2 + p3 * xi) * yx) * inv
+            l22 = ((q2 + q3 * xi) * xx - (q1 + q3 * eta) * xe) * inv
             dev = 0.5 * (l11 - l22)
             d11 = (dev + dil) * dt
             d22 = (dil - dev) * dt
@@ -199,24 +236,36 @@ def quad_elements(fs, fm, mcon, law, dt, last):
             s22 = sig[r, 1]
             s33 = sig[r, 2]
             s12 = sig[r, 3]
-            if last:
-                an = jacobian(c1, c2, c3, e1, e2, e3, xi, eta)[4]
-                eel += 0.5 * energy_density(s11, s22, s33, s12, mtab[k, E], mtab[k, NU]) * an
-            r11, r22, r12 = hughes_winget(s11, s22, s12, dt, L12, L21)
+            r11, r22, r12 = rotate(s11, s22, s12, cc, ss, csn)
             t11, t22, t33, t12 = predictor(r11, r22, s33, r12, d11, d22, g12, lam, mu)
-            detn = jacobian(A1, A2, A3, B1, B2, B3, xi, eta)[4]
+            XX, XE, YX, YE, detn = jacobian(A1, A2, A3, B1, B2, B3, xi, eta)
             if not (detn > 0.0):
                 return q, eel, dpl, dvi
             # the law's return; A_g at the step's mid-point
-            t11, t22, t33, t12, w_pl, w_vi = C.law_return(lk, t11, t22, t33, t12, mtab, mcon, k,
-                                                          hist, r, 0.5 * (detm + detn))
-            dvi += w_vi
-            dpl += w_pl
+            if lk != C.ELASTIC:
+                t11, t22, t33, t12, w_pl, w_vi = C.law_return(lk, t11, t22, t33, t12, mtab, mcon,
+                                                              k, hist, r, 0.5 * (detm + detn))
+                dvi += w_vi
+                dpl += w_pl
             sig[r, 0] = t11
             sig[r, 1] = t22
             sig[r, 2] = t33
             sig[r, 3] = t12
-        quad_forces(f_int, n0, n1, n2, n3, x0, y0, x1, y1, x2, y2, x3, y3, sig, 4 * q)
+            # the point's forces on x^{n+1} (quad_forces)
+            s = 0.5 * (t11 - t22)
+            P += detn * 0.5 * (t11 + t22)
+            Q += detn * t12
+            dx0, dx1, dx2, dx3, de0, de1, de2, de3 = shape_derivatives(xi, eta)
+            fx0 += s * (YE * dx0 - YX * de0)
+            fx1 += s * (YE * dx1 - YX * de1)
+            fx2 += s * (YE * dx2 - YX * de2)
+            fx3 += s * (YE * dx3 - YX * de3)
+            fy0 -= s * (XX * de0 - XE * dx0)
+            fy1 -= s * (XX * de1 - XE * dx1)
+            fy2 -= s * (XX * de2 - XE * dx2)
+            fy3 -= s * (XX * de3 - XE * dx3)
+        centre_forces(f_int, (n0, n1, n2, n3), A1, A2, B1, B2, P, Q,
+                      (fx0, fx1, fx2, fx3), (fy0, fy1, fy2, fy3))
     return -1, eel, dpl, dvi
 
 
@@ -243,24 +292,6 @@ def point_areas(x, quad, out):
                                   x[quad[q, 3], 1])
         for g in range(4):
             out[4 * q + g] = jacobian(a1, a2, a3, b1, b2, b3, XI_G[g], ETA_G[g])[4]
-
-
-@nb.njit(cache=True)
-def quad_elastic_energy(x, quad, mat, mtab, sig):
-    """Σ_g A_g ½ σ:L:σ (isotropic compliance, Eq. 3.11) on configuration x."""
-    tot = 0.0
-    for q in range(quad.shape[0]):
-        a1, a2, a3 = coefficients(x[quad[q, 0], 0], x[quad[q, 1], 0], x[quad[q, 2], 0],
-                                  x[quad[q, 3], 0])
-        b1, b2, b3 = coefficients(x[quad[q, 0], 1], x[quad[q, 1], 1], x[quad[q, 2], 1],
-                                  x[quad[q, 3], 1])
-        k = mat[q]
-        for g in range(4):
-            r = 4 * q + g
-            det = jacobian(a1, a2, a3, b1, b2, b3, XI_G[g], ETA_G[g])[4]
-            tot += 0.5 * det * energy_density(sig[r, 0], sig[r, 1], sig[r, 2], sig[r, 3],
-                                              mtab[k, E], mtab[k, NU])
-    return tot
 
 
 # the critical dt's length: h = DT_FACTOR × A / (longest diagonal); docs/theory/fe.md
