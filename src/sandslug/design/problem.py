@@ -51,7 +51,7 @@ SAMPLERS = ("tpe", "nsga2", "random")
 ENDS = ("final", "default")
 # periods of the structure's fundamental oscillation (its upper estimate T) after the load that
 # a design's run goes on for with end = "final" (sandslug simulate's default end gives 12)
-END_PERIODS = 2.0
+END_PERIODS = 0.5
 REGIMES = ("I", "II", "III", "IV")
 
 

@@ -242,11 +242,10 @@ def quad_elements(fs, fm, mcon, law, dt, last):
             if not (detn > 0.0):
                 return q, eel, dpl, dvi
             # the law's return; A_g at the step's mid-point
-            if lk != C.ELASTIC:
-                t11, t22, t33, t12, w_pl, w_vi = C.law_return(lk, t11, t22, t33, t12, mtab, mcon,
-                                                              k, hist, r, 0.5 * (detm + detn))
-                dvi += w_vi
-                dpl += w_pl
+            t11, t22, t33, t12, w_pl, w_vi = C.law_return(lk, t11, t22, t33, t12, mtab, mcon, k,
+                                                          hist, r, 0.5 * (detm + detn))
+            dvi += w_vi
+            dpl += w_pl
             sig[r, 0] = t11
             sig[r, 1] = t22
             sig[r, 2] = t33

@@ -133,7 +133,10 @@ def law_return(law, t11, t22, t33, t12, mtab, mcon, k, hist, row, vol):
     """The trial stress of row ``row`` (an element, or a quad's Gauss point) through its law:
     (σ11, σ22, σ33, σ12, plastic, viscous), the stress and the step's plastic (w_p − w_v) and
     viscous (w_v) dissipation over the row's mid-step area ``vol`` (0 where it did not flow);
-    the one place both element loops book a law's dissipation."""
+    the one place both element loops book a law's dissipation. The elastic law returns at once
+    (its trial stress is the answer): ~30 % of an elastic element's step otherwise."""
+    if law == ELASTIC:
+        return t11, t22, t33, t12, 0.0, 0.0
     if yields(law, t11, t22, t33, t12, mtab, k, hist, row):
         t11, t22, t33, t12, wp, wv, flowed = flow(law, t11, t22, t33, t12, mtab, mcon, k, hist,
                                                   row)
