@@ -217,13 +217,20 @@ def _update_elements(fs, fm, mcon, law, dt, last):
         sig[e, 3] = t12
         # internal forces f_int = A B^T σ on x^{n+1}
         scatter_f_int(f_int, n1, n2, n3, x1, y1, x2, y2, x3, y3, t11, t22, t12)
+    _book(acc, eel, dpl, dvi, last)
+    return 0
+
+
+@nb.njit(cache=True, inline="always")
+def _book(acc, eel, dpl, dvi, last):
+    """Either element loop's step into the accumulators: the dissipation, and on the last step
+    the elastic energy of σ^n and the step's own dissipation (for the balance at t_n)."""
     acc[A_D_PLASTIC] += dpl
     acc[A_D_VISCOUS] += dvi
     if last:
         acc[A_EEL_N] = eel
         acc[A_L_DPL] = dpl
         acc[A_L_DVI] = dvi
-    return 0
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -234,12 +241,7 @@ def _update_quads(fs, fm, mcon, law, dt, last):
     if bad >= 0:
         acc[A_BAD] = bad
         return 1
-    acc[A_D_PLASTIC] += dpl
-    acc[A_D_VISCOUS] += dvi
-    if last:
-        acc[A_EEL_N] = eel
-        acc[A_L_DPL] = dpl
-        acc[A_L_DVI] = dvi
+    _book(acc, eel, dpl, dvi, last)
     return 0
 
 
