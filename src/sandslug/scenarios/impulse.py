@@ -22,7 +22,7 @@ import numpy as np
 from ..errors import SpecError
 from ..fe import solver as S
 from ..result import Progress, SimResult
-from .pulse import _COLS, FEStepper, resolve_dt
+from .pulse import _COLS, FEStepper, fe_run_info, resolve_dt
 from .targets import build_model, end_time, require_structure
 
 
@@ -98,19 +98,9 @@ def run_impulse(spec, progress: Progress = None, out=None, frame_sink=None,
     bal = h["kinetic"] + h["elastic"] + h["plastic"] + h["viscous"] + h["contact_loss"]
     # the energies are those at the start of the last step (solver.energies): none before it
     en_err = float(np.max(np.abs(bal[1:] - st.E0 / L)) / (st.E0 / L)) if len(bal) > 1 else 0.0
-    info = {
-        "engine": "fe-impulse",
-        "n_particles": 0,
-        "n_elements": int(model.mesh.n_elements),
-        "n_nodes": int(model.mesh.n_nodes),
-        "n_steps": int(st.fe.n_steps),
-        "dt": float(st.dt),
-        "dt_fe_stable": float(st.lim),
-        "t_end": float(t_end),
-        "lateral_size": float(model.mesh.width / model.mesh.n_columns),
-        "momentum_balance_error": float(np.max(h["momentum_error"])),
-        "energy_balance_error": en_err,
-        "initial_momentum_per_m": st.P0,
-        "initial_kinetic_energy_per_m": st.E0,
-    }
+    info = fe_run_info(
+        model, st, "fe-impulse", t_end=float(t_end),
+        momentum_balance_error=float(np.max(h["momentum_error"])),
+        energy_balance_error=en_err, initial_momentum_per_m=st.P0,
+        initial_kinetic_energy_per_m=st.E0)
     return SimResult(history=h, info=info, frames=res.frames, stopped_early=res.stopped_early)

@@ -114,6 +114,22 @@ def fe_frame(model: S.FEModel, state: S.FEState) -> Frame:
                  triangles=mesh.tri.copy(), cell_data={k: v.copy() for k, v in data.items()})
 
 
+def fe_run_info(model, stepper, engine: str, **extra) -> dict:
+    """summary.json's run facts of an FE-only run (pulse, impulse): the engine, the mesh, the
+    steps and their dt, plus ``extra`` (the balances and the load's own numbers)."""
+    return {
+        "engine": engine,
+        "n_particles": 0,
+        "n_elements": int(model.mesh.n_elements),
+        "n_nodes": int(model.mesh.n_nodes),
+        "n_steps": int(stepper.fe.n_steps),
+        "dt": float(stepper.dt),
+        "dt_fe_stable": float(stepper.lim),
+        "lateral_size": float(model.mesh.width / model.mesh.n_columns),
+        **extra,
+    }
+
+
 class FEStepper:
     """What the FE-only steppers (the pulse, the impulse) share as a
     :class:`sandslug.driver.Stepper`: the time and steps of ``self.fe``, no blow-up check of
@@ -231,20 +247,9 @@ def run_pulse_model(spec, model: S.FEModel, progress: Progress = None,
     bal = h["kinetic"] + h["elastic"] + h["plastic"] + h["viscous"] + h["contact_loss"]
     wmax = max(float(np.max(np.abs(h["external_work"]))), 1e-300)
     en_err = float(np.max(np.abs(bal - h["external_work"])) / wmax)
-    info = {
-        "n_particles": 0,
-        "n_elements": int(model.mesh.n_elements),
-        "n_nodes": int(model.mesh.n_nodes),
-        "n_steps": int(st.fe.n_steps),
-        "dt": float(st.dt),
-        "dt_fe_stable": float(st.lim),
-        "lateral_size": float(model.mesh.width / model.mesh.n_columns),
-        "dt_fe_stable_min_seen": float(st.last[3]),  # min over samples, deformed meshes
-        "momentum_balance_error": mom_err,
-        "energy_balance_error": en_err,
-        "pulse_duration": float(st.tau),
-        "p0": float(sand.p0),
-        "I0": float(I0),
-        "engine": "fe-pulse",
-    }
+    info = fe_run_info(
+        model, st, "fe-pulse",
+        dt_fe_stable_min_seen=float(st.last[3]),  # min over samples, deformed meshes
+        momentum_balance_error=mom_err, energy_balance_error=en_err,
+        pulse_duration=float(st.tau), p0=float(sand.p0), I0=float(I0))
     return SimResult(history=h, info=info, frames=res.frames)
