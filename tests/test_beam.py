@@ -8,6 +8,7 @@ the fast ones here.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -94,24 +95,48 @@ def test_clamped_and_simple_supports_hold_the_right_dofs():
 # ------------------------------------------------------------------------------------------
 
 
+@functools.lru_cache(maxsize=None)
+def ringing(v, support):
+    """beam-impulse at v (m/s) on ``support`` (elastic): its spec and result (run once)."""
+    sp = impulse(v=v, support=support, t_end=4.2e-3 if support == "clamped" else 8.5e-3)
+    return sp, run(sp)
+
+
 @pytest.mark.parametrize("support", ["clamped", "simple"])
 def test_elastic_beam_rings_at_the_euler_bernoulli_frequency(support):
-    """beam-impulse at 1 m/s, elastic: f_1 of the mid-span deflection within 5 % of
-    Euler–Bernoulli's (690 Hz clamped, 304 Hz simple for ℓ = 0.2 m, h = 5 mm)."""
-    sp = impulse(support=support, t_end=4.2e-3 if support == "clamped" else 8.5e-3)
-    res = run(sp)
+    """beam-impulse at 0.1 m/s (linear: mid-span amplitude h/70), elastic: f_1 of the mid-span
+    deflection within 1.5 % of Euler–Bernoulli's (690 Hz clamped, 304 Hz simple for ℓ = 0.2 m,
+    h = 5 mm); the 6-row SRI quads ring 0.5 % (clamped) and 0.7 % (simple) low in these windows,
+    the issue asks for 5 %."""
+    sp, res = ringing(0.1, support)
     h = res.history
     f_eb = B.euler_bernoulli_frequency(E, NU, RHO, 5e-3, 0.2, 1, support)
     assert sp.target.frequency() == pytest.approx(f_eb, rel=1e-12)
     if support == "clamped":
         assert f_eb == pytest.approx(690.0, rel=2e-3)
     f = ringing_frequency(h["t"], h["w_mid"])
-    assert f == pytest.approx(f_eb, rel=0.05)
+    assert f == pytest.approx(f_eb, rel=0.015)
+    assert f < f_eb  # the element is soft in bending (docs/theory/fe.md), never stiff
     # momentum: beam + supports = the initial momentum (held dofs book their reactions)
     assert res.info["momentum_balance_error"] < 1e-9
     # energy: kinetic + elastic stays the initial kinetic energy (no dissipation)
     assert res.info["energy_balance_error"] < 5e-3
     assert np.abs(h["plastic"]).max() == 0.0
+
+
+def test_simply_supported_beam_stiffens_by_its_membrane_force():
+    """At 1 m/s the simple beam (ends pinned at mid-thickness: immovable) rings at amplitude
+    a ≈ 0.69 mm = 0.14 h and its axis stretches: f rises above the 0.1 m/s beam's by Duffing's
+    9a²/(8h²) ≈ 2.2 % (lumped.beams.membrane_frequency_shift), within 20 %."""
+    f = {}
+    amp = {}
+    for v in (0.1, 1.0):
+        h = ringing(v, "simple")[1].history
+        f[v] = ringing_frequency(h["t"], h["w_mid"])
+        amp[v] = float(np.abs(h["w_mid"]).max())
+    shift = f[1.0] / f[0.1] - 1.0
+    assert shift == pytest.approx(B.membrane_frequency_shift(amp[1.0], 5e-3), rel=0.2)
+    assert B.membrane_frequency_shift(amp[0.1], 5e-3) < 3e-4  # the 0.1 m/s beam is linear
 
 
 def test_supports_take_the_beams_momentum_back_and_forth():

@@ -111,6 +111,17 @@ def euler_bernoulli_frequency(E: float, nu: float, rho: float, h: float, span: f
     return bl * bl / (2.0 * math.pi * span * span) * math.sqrt(Ep * h * h / (12.0 * rho))
 
 
+def membrane_frequency_shift(a: float, h: float) -> float:
+    """f/f_1 − 1 of a simply supported beam with immovable ends ringing in its first mode at
+    mid-span amplitude ``a`` (m), depth ``h``: the stretching of the axis pulls the ends, the
+    axial force N = (E'A/2ℓ)∫w'² dx stiffens the mode. With w = a q(t) sin(πx/ℓ) the modal
+    equation is Duffing's, q̈ + ω_1²(q + β q³) = 0, β = a²/(4r²), r² = h²/12 (Woinowsky-Krieger
+    1950), and one-term harmonic balance gives ω/ω_1 = 1 + 3β/8 = 1 + 9a²/(8h²): +2.2 % at
+    a = 0.69 mm on h = 5 mm (docs/validation_beams.md)."""
+    _positive(a=a, h=h)
+    return 9.0 * a * a / (8.0 * h * h)
+
+
 def _timoshenko_wavenumbers(omega, Ep, kG, rho, r2):
     """(k, q): the propagating and evanescent wavenumbers of a Timoshenko beam at ω, from the
     dispersion relation E' r² k⁴ − ρ r² ω² (1 + E'/κG) k² + ρ ω² (ρ r² ω²/κG − 1) = 0 (below the
