@@ -27,7 +27,6 @@ from typing import Any, Callable
 
 from .. import io
 from ..errors import SandslugError
-from ..seeds import aggregate
 from ..spec import Spec
 from ..sweep import SUMMARY_VARS, point_key, run_point
 

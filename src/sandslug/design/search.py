@@ -35,9 +35,9 @@ from optuna.trial import TrialState
 
 from .. import io
 from ..errors import SandslugError, SpecError
+from ..seeds import aggregate
 from ..spec import load_preset, with_overrides
-from .evaluate import (EvaluateFn, PointStore, aggregate, key_of, make_runner,
-                       summary_values)
+from .evaluate import EvaluateFn, PointStore, key_of, make_runner, summary_values
 from .problem import Design
 from .screen import screen
 

@@ -27,7 +27,7 @@ from typing import Optional
 from ..io import write_text
 from ..spec import Spec
 from ..dem.laws.hooke import damping_factor
-from .sand import contact_model, slug_for
+from .sand import slug_for
 from .rigid import T_END_BAR_DEFAULT, default_dt
 
 

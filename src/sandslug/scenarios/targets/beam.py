@@ -46,8 +46,8 @@ from ...fe import solver as S
 from ...fe.mesh import Layer, structured_mesh
 from ...fe.supports import Supports
 from ...lumped import beams as B
-from .base import (Scales, at_least_one, densification_strain, fill_from_library, library_core,
-                   non_negative, poisson_ratio, positive, tangent_modulus)
+from .base import (Scales, at_least_one, fill_from_library, non_negative, positive)
+from .core import FoamCore
 from .structure import STEEL, StructureTarget
 
 FOAM = 1  # material id of the core
@@ -55,7 +55,7 @@ FACE_ASPECT = 5.0  # the default element length / face row thickness (SRI quads 
 MIN_COLUMNS = 40  # at least this many elements along the span
 
 
-class BeamTarget(StructureTarget):
+class BeamTarget(FoamCore, StructureTarget):
     """``kind = "beam"``: a beam of ``span`` on two supports (module docstring)."""
 
     kind: Literal["beam"] = "beam"
@@ -66,15 +66,7 @@ class BeamTarget(StructureTarget):
     face_thickness: float = 5e-3  # h (the front face, or the monolithic beam), m
     back_face_thickness: Optional[float] = None  # m; None: = face_thickness (sandwich)
     core_thickness: Optional[float] = None  # c, m; None: monolithic
-    core_density: Optional[float] = None
-    core_strength: Optional[float] = None
-    core_material: Optional[str] = None  # a library core (`sandslug materials`)
-    core_modulus: float = P.E_CORE
-    core_poisson: float = P.NU_CORE
-    eps_D: float = P.EPS_D
-    hardening_modulus: Optional[float] = None  # E_t beyond ε_D; None: lock-up (C10)
-    hardening_law: Literal["tangent", "plastic"] = "tangent"
-    core_viscosity: Optional[float] = None  # η; None: shock width c/10 (Eq. 3.12)
+    # the core (a sandwich): its density, strength, library name and law, FoamCore
     # the faces' metal plasticity (None: elastic)
     face_yield: Optional[float] = None  # σ_y, Pa
     face_hardening_modulus: float = 0.0  # H, Pa
@@ -90,7 +82,6 @@ class BeamTarget(StructureTarget):
     core_layers: int = 20
 
     @field_validator("span", "face_thickness", "back_face_thickness", "core_thickness",
-                     "core_density", "core_strength", "core_modulus", "core_viscosity",
                      "face_yield")
     @classmethod
     def _pos_beam(cls, v):
@@ -108,30 +99,10 @@ class BeamTarget(StructureTarget):
             raise ValueError(f"must be a finite number (m/s), got {v!r}")
         return v
 
-    @field_validator("hardening_modulus")
-    @classmethod
-    def _hardening(cls, v):
-        return tangent_modulus(v)
-
-    @field_validator("core_poisson")
-    @classmethod
-    def _nu_core(cls, v):
-        return poisson_ratio(v)
-
-    @field_validator("eps_D")
-    @classmethod
-    def _epsd(cls, v):
-        return densification_strain(v)
-
     @field_validator("face_layers", "core_layers")
     @classmethod
     def _layers(cls, v):
         return None if v is None else at_least_one(v)
-
-    @field_validator("core_material")
-    @classmethod
-    def _material(cls, v):
-        return library_core(v)
 
     @model_validator(mode="after")
     def _consistent(self):
@@ -235,9 +206,6 @@ class BeamTarget(StructureTarget):
                       E_t=self.hardening_modulus_value(), eta=self.core_viscosity_for(sand),
                       hardening=self.hardening_law)
         return [steel, foam]
-
-    def hardening_modulus_value(self) -> float:
-        return self.hardening_modulus if self.hardening_modulus is not None else math.inf
 
     def load_speed(self, sand) -> float:
         """The speed that loads the core: the slug's v_0, or |V_0| of an impulse."""

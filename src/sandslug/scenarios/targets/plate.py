@@ -27,8 +27,8 @@ from ...fe import materials as M
 from ...fe.mesh import Layer, dispersion_rows
 from ...library import cores
 from ...lumped import LumpedResult, solve
-from .base import (Scales, at_least_one, densification_strain, fill_from_library, library_core,
-                   non_negative, poisson_ratio, positive, tangent_modulus)
+from .base import (Scales, at_least_one, fill_from_library, non_negative, positive)
+from .core import FoamCore
 from .structure import STEEL, StructureTarget
 
 FOAM = 1  # material id of the core
@@ -53,7 +53,7 @@ def _given(table: dict, keys) -> list[str]:
     return [k for k in keys if table.get(k) is not None]
 
 
-class PlateTarget(StructureTarget):
+class PlateTarget(FoamCore, StructureTarget):
     """``kind = "plate"``: face sheet (the steel fields) on a foam core."""
 
     kind: Literal["plate"] = "plate"
@@ -65,19 +65,7 @@ class PlateTarget(StructureTarget):
     # ... or by dimensions
     face_thickness: Optional[float] = None  # h, m
     core_thickness: Optional[float] = None  # c, m
-    core_density: Optional[float] = None  # ρ_c
-    core_strength: Optional[float] = None  # σ_c, > 0
-    # a library core (sandslug materials): sets the next five where they are not given
-    core_material: Optional[str] = None
-    # the core's law (Eqs 3.5–3.12)
-    core_modulus: float = P.E_CORE
-    core_poisson: float = P.NU_CORE
-    eps_D: float = P.EPS_D
-    # E_t beyond ε_D; None: ∞, elastic lock-up at ε_D (docs/paper-notes.md C10)
-    hardening_modulus: Optional[float] = None
-    # how E_t becomes the foam's plastic modulus (sandslug.fe.constitutive.foam_overstress.foam)
-    hardening_law: Literal["tangent", "plastic"] = "tangent"
-    core_viscosity: Optional[float] = None  # η; None: shock width c/10, Eq. (3.12)
+    # the core's density, strength, library name and law: FoamCore
     # mesh: layers through the thickness
     face_layers: int = 5  # h/5
     core_layers: int = 40  # c/40
@@ -85,48 +73,20 @@ class PlateTarget(StructureTarget):
     group_keys: ClassVar[tuple[str, ...]] = GROUP_KEYS
     dimension_keys: ClassVar[tuple[str, ...]] = DIMENSION_KEYS
 
-    @field_validator("H_bar", "psi", "m_bar", "face_thickness", "core_thickness", "core_density",
-                     "core_modulus", "core_viscosity")
+    @field_validator("H_bar", "psi", "m_bar", "face_thickness", "core_thickness")
     @classmethod
     def _pos_plate(cls, v):
         return positive(v)
-
-    @field_validator("hardening_modulus")
-    @classmethod
-    def _hardening(cls, v):
-        return tangent_modulus(v)
-
-    @field_validator("core_strength")
-    @classmethod
-    def _strength(cls, v):
-        if v is not None and (not math.isfinite(v) or v <= 0):
-            raise ValueError(f"must be a finite number > 0, got {v!r}")
-        return v
 
     @field_validator("sigma_bar")
     @classmethod
     def _nonneg(cls, v):
         return non_negative(v)
 
-    @field_validator("core_poisson")
-    @classmethod
-    def _nu_core(cls, v):
-        return poisson_ratio(v)
-
-    @field_validator("eps_D")
-    @classmethod
-    def _epsd(cls, v):
-        return densification_strain(v)
-
     @field_validator("face_layers", "core_layers")
     @classmethod
     def _layers(cls, v):
         return at_least_one(v)
-
-    @field_validator("core_material")
-    @classmethod
-    def _material(cls, v):
-        return library_core(v)
 
     @model_validator(mode="after")
     def _consistent(self):
@@ -260,11 +220,6 @@ class PlateTarget(StructureTarget):
         if self.core_viscosity is not None:
             return self.core_viscosity
         return self.plate(sand).eta
-
-    def hardening_modulus_value(self) -> float:
-        """E_t: given, or ∞ (elastic lock-up at ε_D: docs/paper-notes.md C10)."""
-        h = self.hardening_modulus
-        return h if h is not None else math.inf
 
     # --- structure ---------------------------------------------------------------------------
     def layers(self, sand) -> list[Layer]:
