@@ -1,5 +1,5 @@
 """The design search's speed measures (docs/howto/design.md, Speed): the design end of a run
-(t_load + 2 T instead of simulate's t_load + 12 T, run again to the default end where the answer
+(t_load + END_PERIODS T, ½ T, instead of simulate's t_load + 12 T, run again to the default end where the answer
 is not final there) and ``--scheduler ADDRESS`` (an existing Dask scheduler) giving the same
 search as the LocalCluster path."""
 
@@ -27,7 +27,7 @@ def _csv(path):
         return list(csv.DictReader(f))
 
 
-def test_design_end_is_the_default_less_ten_periods():
+def test_design_end_is_the_default_less_all_but_END_PERIODS_periods():
     d = design_from_dict({**TINY, "fixed": {"sand.width": 4e-3}})
     spec = d.spec_for({"target.sigma_bar": 0.4})
     run = d.seed_specs(spec)[0]

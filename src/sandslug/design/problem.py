@@ -177,7 +177,7 @@ class Design:
         of core compression or the slug's densification, with a margin) plus 12 periods of its
         fundamental oscillation, T an *upper* estimate (face sheet on its core as a mass on a
         spring, or 4 transits): enough for I_t^avg over 10 periods of any oscillation. A design's
-        run stops at t_load + :data:`END_PERIODS` T instead (the default end less 10 of its
+        run stops at t_load + :data:`END_PERIODS` T instead (the default end less 11.5 of its
         periods). Where the answer is final by then (summary.json's judge: the load over, the
         core stopped, the structure not moving towards its support, I_t^avg on a plateau or over
         10 periods) it is the answer; where not, the run is made again to the default end
