@@ -34,7 +34,8 @@ def test_design_end_is_the_default_less_all_but_END_PERIODS_periods():
     model = build_model(spec)
     T = spec.target.fundamental_period(spec.sand, transit_time(model)) / spec.sand.time_unit
     default = end_time(spec, "sand", model) / spec.sand.time_unit
-    assert run.run.t_end_bar == pytest.approx(default - (12 - END_PERIODS) * T, rel=1e-6)
+    # run_end_bar keeps 6 significant digits: within 5e-6 relative
+    assert run.run.t_end_bar == pytest.approx(default - (12 - END_PERIODS) * T, rel=5e-6)
     assert 0 < run.run.t_end_bar < default
     full = d.full_end(run)  # the same run to simulate's default end: an ordinary point
     assert full.run.t_end_bar is None and point_key(full) == point_key(spec)
