@@ -90,14 +90,28 @@ def quad_gather(x, v, quad, q):
             x[n0, 0], x[n0, 1], x[n1, 0], x[n1, 1], x[n2, 0], x[n2, 1], x[n3, 0], x[n3, 1])
 
 
+@nb.njit(cache=True, inline="always")
+def point_forces(F, t11, t22, t12, det, xx, xe, yx, ye, xi, eta):
+    """F = (fx_0 … fx_3, fy_0 … fy_3, P, Q) plus Gauss point (ξ, η)'s share of the quad's forces
+    (module docstring): its deviatoric normal stress ½(σ11 − σ22) on A_g b^g, its dilatation and
+    shear into the centre's sums P, Q (J at the point given, det = A_g)."""
+    s = 0.5 * (t11 - t22)
+    dx0, dx1, dx2, dx3, de0, de1, de2, de3 = shape_derivatives(xi, eta)
+    # A_g b_xI = ∂y/∂η ∂N/∂ξ − ∂y/∂ξ ∂N/∂η, A_g b_yI = ∂x/∂ξ ∂N/∂η − ∂x/∂η ∂N/∂ξ
+    return (F[0] + s * (ye * dx0 - yx * de0), F[1] + s * (ye * dx1 - yx * de1),
+            F[2] + s * (ye * dx2 - yx * de2), F[3] + s * (ye * dx3 - yx * de3),
+            F[4] - s * (xx * de0 - xe * dx0), F[5] - s * (xx * de1 - xe * dx1),
+            F[6] - s * (xx * de2 - xe * dx2), F[7] - s * (xx * de3 - xe * dx3),
+            F[8] + det * 0.5 * (t11 + t22), F[9] + det * t12)
+
+
 @nb.njit(cache=True, inline="always", error_model="numpy")
-def centre_forces(f_int, nodes, a1, a2, b1, b2, P, Q, fx, fy):
-    """f_int += the quad's forces: the points' deviatoric sums fx, fy (4-tuples, one per node
-    of ``nodes``) plus the centre's dilatation P and shear Q times b^c (coefficients a, b of
-    x^{n+1}); returns det J there."""
+def centre_forces(f_int, nodes, a1, a2, b1, b2, F):
+    """f_int += the quad's forces: the points' sums F of :func:`point_forces` (deviatoric fx, fy
+    per node of ``nodes``, the dilatation P and shear Q times b^c with the coefficients a, b of
+    x^{n+1}); returns det J at the centre."""
     n0, n1, n2, n3 = nodes
-    fx0, fx1, fx2, fx3 = fx
-    fy0, fy1, fy2, fy3 = fy
+    fx0, fx1, fx2, fx3, fy0, fy1, fy2, fy3, P, Q = F
     detc = a1 * b2 - b1 * a2
     inv = 1.0 / detc
     # b^c at the centre: ∂N/∂ξ = ¼ξ_I, ∂N/∂η = ¼η_I
@@ -126,31 +140,14 @@ def quad_forces(f_int, n0, n1, n2, n3, x0, y0, x1, y1, x2, y2, x3, y3, sig, r0):
     stresses in rows r0 … r0 + 3 of ``sig``; returns det J at the centre (≤ 0: inverted)."""
     a1, a2, a3 = coefficients(x0, x1, x2, x3)
     b1, b2, b3 = coefficients(y0, y1, y2, y3)
-    fx0 = fx1 = fx2 = fx3 = 0.0
-    fy0 = fy1 = fy2 = fy3 = 0.0
-    P = 0.0
-    Q = 0.0
+    F = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     for g in range(4):
         xi = XI_G[g]
         eta = ETA_G[g]
         xx, xe, yx, ye, det = jacobian(a1, a2, a3, b1, b2, b3, xi, eta)
-        t11 = sig[r0 + g, 0]
-        t22 = sig[r0 + g, 1]
-        s = 0.5 * (t11 - t22)
-        P += det * 0.5 * (t11 + t22)
-        Q += det * sig[r0 + g, 3]
-        dx0, dx1, dx2, dx3, de0, de1, de2, de3 = shape_derivatives(xi, eta)
-        # A_g b_xI = ∂y/∂η ∂N/∂ξ − ∂y/∂ξ ∂N/∂η, A_g b_yI = ∂x/∂ξ ∂N/∂η − ∂x/∂η ∂N/∂ξ
-        fx0 += s * (ye * dx0 - yx * de0)
-        fx1 += s * (ye * dx1 - yx * de1)
-        fx2 += s * (ye * dx2 - yx * de2)
-        fx3 += s * (ye * dx3 - yx * de3)
-        fy0 -= s * (xx * de0 - xe * dx0)
-        fy1 -= s * (xx * de1 - xe * dx1)
-        fy2 -= s * (xx * de2 - xe * dx2)
-        fy3 -= s * (xx * de3 - xe * dx3)
-    return centre_forces(f_int, (n0, n1, n2, n3), a1, a2, b1, b2, P, Q,
-                         (fx0, fx1, fx2, fx3), (fy0, fy1, fy2, fy3))
+        F = point_forces(F, sig[r0 + g, 0], sig[r0 + g, 1], sig[r0 + g, 3], det,
+                         xx, xe, yx, ye, xi, eta)
+    return centre_forces(f_int, (n0, n1, n2, n3), a1, a2, b1, b2, F)
 
 
 @nb.njit(cache=True)
@@ -214,10 +211,7 @@ def quad_elements(fs, fm, mcon, law, dt, last):
         lk = law[k]
         lam = mcon[k, K_LAM]
         mu = mcon[k, K_MU]
-        fx0 = fx1 = fx2 = fx3 = 0.0
-        fy0 = fy1 = fy2 = fy3 = 0.0
-        P = 0.0
-        Q = 0.0
+        F = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         for g in range(4):
             xi = XI_G[g]
             eta = ETA_G[g]
@@ -250,21 +244,9 @@ def quad_elements(fs, fm, mcon, law, dt, last):
             sig[r, 1] = t22
             sig[r, 2] = t33
             sig[r, 3] = t12
-            # the point's forces on x^{n+1} (quad_forces)
-            s = 0.5 * (t11 - t22)
-            P += detn * 0.5 * (t11 + t22)
-            Q += detn * t12
-            dx0, dx1, dx2, dx3, de0, de1, de2, de3 = shape_derivatives(xi, eta)
-            fx0 += s * (YE * dx0 - YX * de0)
-            fx1 += s * (YE * dx1 - YX * de1)
-            fx2 += s * (YE * dx2 - YX * de2)
-            fx3 += s * (YE * dx3 - YX * de3)
-            fy0 -= s * (XX * de0 - XE * dx0)
-            fy1 -= s * (XX * de1 - XE * dx1)
-            fy2 -= s * (XX * de2 - XE * dx2)
-            fy3 -= s * (XX * de3 - XE * dx3)
-        centre_forces(f_int, (n0, n1, n2, n3), A1, A2, B1, B2, P, Q,
-                      (fx0, fx1, fx2, fx3), (fy0, fy1, fy2, fy3))
+            # the point's forces on x^{n+1}
+            F = point_forces(F, t11, t22, t12, detn, XX, XE, YX, YE, xi, eta)
+        centre_forces(f_int, (n0, n1, n2, n3), A1, A2, B1, B2, F)
     return -1, eel, dpl, dvi
 
 
