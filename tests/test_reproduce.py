@@ -16,6 +16,7 @@ from sandslug.cli import app
 from sandslug.errors import SandslugError
 from sandslug.studies import FIGURES, Config, figure, needed_points, parse_figs, report, reproduce
 from sandslug.studies import points as pts_mod
+from sandslug.studies.blocks import mean_p_f_bar
 from sandslug.studies.facts import row, write_facts
 from sandslug.studies.points import spot_points
 
@@ -281,3 +282,21 @@ def test_validation_md_quotes_the_data_file():
     for what, cell in quoted:
         for x in _numbers(cell):
             assert any(abs(x - k) <= 1e-9 * max(1.0, abs(k)) for k in known), (what, cell, x)
+
+
+def test_block_window_pressure_comes_from_the_impulse_not_the_samples():
+    """Figs 8/9's mean p̄_f over a window is Δ(I_f/I_0)/Δ(t v_0/(ε_s H)) from the discs'
+    momentum: exact for a constant pressure however sparse and noisy the samples of p_f are."""
+    rng = np.random.default_rng(3)
+    t = np.linspace(0.0, 20.0, 200)  # 7 samples in 0.15 < t' < 0.85, as for c_b/H = 50
+    p_bar = np.where(t < 1.0, 1.0, 0.0)  # the slug's pressure, then nothing
+    I = np.minimum(t, 1.0)  # I_f/I_0 = ∫ p̄ dt'
+    P0 = 2161.3
+    h = {"t_eps": t, "momentum_discs": P0 * (1.0 - I), "impulse_side_walls": np.zeros_like(t),
+         "p_f_bar": p_bar + rng.normal(0.0, 0.33, t.size)}
+    m = (t > 0.15) & (t < 0.85)
+    assert m.sum() == 7
+    assert mean_p_f_bar(h, 0.15, 0.85) == pytest.approx(1.0, rel=1e-12)
+    # the side walls' share of the sand's momentum is not the face's
+    h["impulse_side_walls"] = 0.1 * P0 * I
+    assert mean_p_f_bar(h, 0.15, 0.85) == pytest.approx(0.9, rel=1e-12)

@@ -36,6 +36,21 @@ def block_history(ctx: Context, cb: float, att: str) -> dict | None:
     return h
 
 
+def mean_p_f_bar(h: dict, lo: float, hi: float) -> float:
+    """The mean of p̄_f over lo < t v_0/(ε_s H) < hi from the impulse the discs gave up, not from
+    the instantaneous samples of p_f: a long run's ~2 000 samples put only a few in the loading
+    window (7 for c_b/H = 50), too few for a fluctuating contact force (±0.33 each).
+
+    With I_0 = ρ̄ρ_s H v_0 and t' = t v_0/(ε_s H), p̄ = p ε_s/(ρ̄ρ_s v_0²) = d(I_f/I_0)/dt', and the
+    face's impulse I_f = P_d(0) − P_d(t) − S(t) (the discs' momentum P_d, the side walls' S,
+    momentum balance; P_d(0) = I_0 W for the uniform slug of these runs)."""
+    P = np.asarray(h["momentum_discs"], dtype=float)
+    S = np.asarray(h["impulse_side_walls"], dtype=float)
+    I = (P[0] - P - S) / P[0]
+    t = np.asarray(h["t_eps"], dtype=float)
+    return float((np.interp(hi, t, I) - np.interp(lo, t, I)) / (hi - lo))
+
+
 class BlockPressures(Figure):
     """Fig. 8 (unattached) or 9 (attached): p̄_f, p̄_t against t v_0/(ε_s H)."""
 
@@ -79,11 +94,10 @@ class BlockPressures(Figure):
             curves[f"cb{safe(f'{cb:g}')}"] = {"x": ("t_over_eps_s", h["t_eps"]),
                                               "p_f_bar": h["p_f_bar"], "p_t_bar": h["p_t_bar"]}
             t = h["t_eps"]
-            m = (t > 0.15) & (t < 0.85)
             curves[f"cb{safe(f'{cb:g}')}"]["p_f_bar_smoothed"] = smooth(t, h["p_f_bar"])
             rows.append(row(f"c_b/H = {cb:g}: mean p̄_f over 0.15 < t v_0/(ε_s H) < 0.85",
-                            paper_value("block.p_f_bar"), fmt(float(np.mean(h["p_f_bar"][m]))),
-                            tol=0.15))
+                            paper_value("block.p_f_bar"), fmt(mean_p_f_bar(h, 0.15, 0.85)),
+                            tol=0.15, note="from the discs' impulse over the window"))
             load_end = last_time(t, smooth(t, h["p_f_bar"]) > 0.3)
             rows.append(row(f"c_b/H = {cb:g}: end of the sand loading at t v_0/(ε_s H)",
                             paper_value("block.t_load_end"), fmt(load_end), tol=0.15,
