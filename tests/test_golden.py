@@ -33,7 +33,13 @@ def _close(a, b, path=""):
         assert a == b, f"{path}: {b!r} != {a!r}"
 
 
-@pytest.mark.parametrize("name", sorted(CASES))
+# the longest case (73 s on CI's two cores; its physics is tests/test_coupled.py's attached
+# thick block): run with -m slow
+SLOW_CASES = {"block-50-attached"}
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow) if n in SLOW_CASES
+                                  else n for n in sorted(CASES)])
 def test_preset_golden(name, tmp_path):
     got = run_case(name, CASES[name], tmp_path)
     ref = GOLDEN[name]
