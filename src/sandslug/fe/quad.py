@@ -151,14 +151,16 @@ def quad_forces(f_int, n0, n1, n2, n3, x0, y0, x1, y1, x2, y2, x3, y3, sig, r0):
 
 
 @nb.njit(cache=True)
-def quad_elastic_energy(x, quad, mat, mtab, sig):
-    """Σ_g A_g ½ σ:L:σ (isotropic compliance, Eq. 3.11) on configuration x."""
+def quad_elastic_energy(x, v, back, quad, mat, mtab, sig):
+    """Σ_g A_g ½ σ:L:σ (isotropic compliance, Eq. 3.11) on the configuration x − back · v (back =
+    0: on x; back = dt after a node update: on x^n, with no array allocated)."""
     tot = 0.0
     for q in range(quad.shape[0]):
-        a1, a2, a3 = coefficients(x[quad[q, 0], 0], x[quad[q, 1], 0], x[quad[q, 2], 0],
-                                  x[quad[q, 3], 0])
-        b1, b2, b3 = coefficients(x[quad[q, 0], 1], x[quad[q, 1], 1], x[quad[q, 2], 1],
-                                  x[quad[q, 3], 1])
+        n0, n1, n2, n3 = quad[q, 0], quad[q, 1], quad[q, 2], quad[q, 3]
+        a1, a2, a3 = coefficients(x[n0, 0] - back * v[n0, 0], x[n1, 0] - back * v[n1, 0],
+                                  x[n2, 0] - back * v[n2, 0], x[n3, 0] - back * v[n3, 0])
+        b1, b2, b3 = coefficients(x[n0, 1] - back * v[n0, 1], x[n1, 1] - back * v[n1, 1],
+                                  x[n2, 1] - back * v[n2, 1], x[n3, 1] - back * v[n3, 1])
         k = mat[q]
         for g in range(4):
             r = 4 * q + g
@@ -182,7 +184,7 @@ def quad_elements(fs, fm, mcon, law, dt, last):
     quad, mat, mtab = fm.quad, fm.mat, fm.mtab
     half = 0.5 * dt
     # the elastic energy of σ^n on x^n = x^{n+1} − dt v, before σ is updated
-    eel = quad_elastic_energy(x - dt * v, quad, mat, mtab, sig) if last else 0.0
+    eel = quad_elastic_energy(x, v, dt, quad, mat, mtab, sig) if last else 0.0
     dpl = 0.0
     dvi = 0.0
     for q in range(quad.shape[0]):

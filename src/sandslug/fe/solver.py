@@ -546,8 +546,8 @@ def kinetic_energy(state: FEState) -> float:
 
 def elastic_energy(model: FEModel, state: FEState) -> float:
     if model.mesh.is_quad:
-        return float(quad_elastic_energy(state.x, model.mesh.quad, model.mesh.mat, model.mtab,
-                                         state.sig))
+        return float(quad_elastic_energy(state.x, state.v, 0.0, model.mesh.quad, model.mesh.mat,
+                                         model.mtab, state.sig))
     return float(_elastic_energy(state.x, model.mesh.tri, model.mesh.mat, model.mtab, state.sig))
 
 
