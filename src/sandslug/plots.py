@@ -21,6 +21,27 @@ OUTSIDE = {"fontsize": 8, "loc": "upper left", "bbox_to_anchor": (1.01, 1.0), "b
            "frameon": False}
 
 
+def _panel(ax, ylabel: str):
+    """A stacked panel's label, legend (beside it) and grid."""
+    ax.set_ylabel(ylabel)
+    ax.legend(**OUTSIDE)
+    ax.grid(alpha=0.3)
+
+
+def _stack(n: int):
+    """n panels stacked over a shared time axis."""
+    return plt.subplots(n, 1, figsize=(7.6, 2.4 * n + 0.6), sharex=True)
+
+
+def _finish(fig, axes, path, title: str, xlabel: str):
+    """The time axis's label, the title over the top panel, the file."""
+    axes[-1].set_xlabel(xlabel)
+    if title:
+        axes[0].set_title(title, fontsize=10)
+    savefig(fig, path)
+    plt.close(fig)
+
+
 def run_figure(h: dict, path: str | Path, title: str = "", lumped=None, eps_s: float | None = None):
     """A run at a glance: p̄_f and p̄_t, I_t/I_0 and (with a core) ε_c/ε_D against t̄.
 
@@ -28,7 +49,7 @@ def run_figure(h: dict, path: str | Path, title: str = "", lumped=None, eps_s: f
     """
     has_core = "eps_c_over_eps_D" in h and np.nanmax(np.abs(h["eps_c_over_eps_D"])) > 0
     n = 3 if has_core else 2
-    fig, axes = plt.subplots(n, 1, figsize=(7.6, 2.4 * n + 0.6), sharex=True)
+    fig, axes = _stack(n)
     t = h["t_bar"]
     ax = axes[0]
     ax.plot(t, h["p_f_bar"], lw=0.8, label=r"$\bar p_f$")
@@ -36,28 +57,18 @@ def run_figure(h: dict, path: str | Path, title: str = "", lumped=None, eps_s: f
     if eps_s:
         ax.axvline(eps_s, color="grey", lw=0.6, ls=":",
                    label=r"$\bar t = \varepsilon_s$" "\n(slug dense on\na fixed face)")
-    ax.set_ylabel(r"$\bar p = p\,\varepsilon_s/(\bar\rho\rho_s v_0^2)$")
-    ax.legend(**OUTSIDE)
-    ax.grid(alpha=0.3)
+    _panel(ax, r"$\bar p = p\,\varepsilon_s/(\bar\rho\rho_s v_0^2)$")
     ax = axes[1]
     ax.plot(t, h["I_t_over_I0"], color="C2", lw=1.0, label=r"$I_t/I_0$")
     ax.axhline(1.0, color="grey", lw=0.6, ls="--", label=r"$I_t = I_0$")
-    ax.legend(**OUTSIDE)
-    ax.set_ylabel(r"$I_t/I_0$")
-    ax.grid(alpha=0.3)
+    _panel(ax, r"$I_t/I_0$")
     if has_core:
         ax = axes[2]
         ax.plot(t, h["eps_c_over_eps_D"], color="C3", lw=1.0, label="coupled")
         if lumped is not None:
             ax.plot(lumped.t_bar, lumped.eps_c_over_eps_D, "k--", lw=0.9, label="lumped model")
-        ax.set_ylabel(r"$\varepsilon_c/\varepsilon_D$")
-        ax.legend(**OUTSIDE)
-        ax.grid(alpha=0.3)
-    axes[-1].set_xlabel(r"$\bar t = t v_0/H$")
-    if title:
-        axes[0].set_title(title, fontsize=10)
-    savefig(fig, path)
-    plt.close(fig)
+        _panel(ax, r"$\varepsilon_c/\varepsilon_D$")
+    _finish(fig, axes, path, title, r"$\bar t = t v_0/H$")
 
 
 def beam_figure(h: dict, path: str | Path, title: str = "", impulse: bool = False):
@@ -66,33 +77,23 @@ def beam_figure(h: dict, path: str | Path, title: str = "", impulse: bool = Fals
     crush at mid-span."""
     has_core = "core_crush_mid" in h
     n = 3 if has_core else 2
-    fig, axes = plt.subplots(n, 1, figsize=(7.6, 2.4 * n + 0.6), sharex=True)
+    fig, axes = _stack(n)
     t = np.asarray(h["t"]) * 1e3
     ax = axes[0]
     if not impulse:
         ax.plot(t, h["p_f_bar"], lw=0.8, label=r"$\bar p_f$ (sand on the beam)")
     ax.plot(t, h["I_t_over_I0"], color="C2", lw=1.0, label=r"$I_t/I_0$ (supports)")
     ax.axhline(1.0, color="grey", lw=0.6, ls="--", label=r"$I_0$")
-    ax.set_ylabel(r"$I_t/I_0$" if impulse else r"$\bar p_f$,  $I_t/I_0$")
-    ax.legend(**OUTSIDE)
-    ax.grid(alpha=0.3)
+    _panel(ax, r"$I_t/I_0$" if impulse else r"$\bar p_f$,  $I_t/I_0$")
     ax = axes[1]
     ax.plot(t, np.asarray(h["w_mid"]) * 1e3, color="C3", lw=1.0, label=r"$w_{mid}$ (back face)")
     if "w_front" in h:
         ax.plot(t, np.asarray(h["w_front"]) * 1e3, color="C1", lw=0.8, ls="--",
                 label=r"$w_{front}$ (front face)")
-    ax.set_ylabel("mid-span deflection (mm)")
-    ax.legend(**OUTSIDE)
-    ax.grid(alpha=0.3)
+    _panel(ax, "mid-span deflection (mm)")
     if has_core:
         ax = axes[2]
         ax.plot(t, np.asarray(h["core_crush_mid"]) * 1e3, color="C4", lw=1.0,
                 label="core crush at mid-span")
-        ax.set_ylabel("crush (mm)")
-        ax.legend(**OUTSIDE)
-        ax.grid(alpha=0.3)
-    axes[-1].set_xlabel(r"$t$ (ms)")
-    if title:
-        axes[0].set_title(title, fontsize=10)
-    savefig(fig, path)
-    plt.close(fig)
+        _panel(ax, "crush (mm)")
+    _finish(fig, axes, path, title, r"$t$ (ms)")
