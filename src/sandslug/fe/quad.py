@@ -238,14 +238,10 @@ def quad_elements(fs, fm, mcon, law, dt, last):
             if not (detn > 0.0):
                 return q, eel, dpl, dvi
             # the law's return; A_g at the step's mid-point
-            t11, t22, t33, t12, w_pl, w_vi = C.law_return(lk, t11, t22, t33, t12, mtab, mcon, k,
-                                                          hist, r, 0.5 * (detm + detn))
+            t11, t22, t33, t12, w_pl, w_vi = C.law_update(lk, t11, t22, t33, t12, mtab, mcon, k,
+                                                          sig, hist, r, 0.5 * (detm + detn))
             dvi += w_vi
             dpl += w_pl
-            sig[r, 0] = t11
-            sig[r, 1] = t22
-            sig[r, 2] = t33
-            sig[r, 3] = t12
             # the point's forces on x^{n+1}
             F = point_forces(F, t11, t22, t12, detn, XX, XE, YX, YE, xi, eta)
         centre_forces(f_int, (n0, n1, n2, n3), A1, A2, B1, B2, F)

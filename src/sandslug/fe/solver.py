@@ -207,14 +207,10 @@ def _update_elements(fs, fm, mcon, law, dt, last):
             acc[A_BAD] = e
             return 1
         # the law's return; A at the step's mid-point
-        t11, t22, t33, t12, w_pl, w_vi = C.law_return(law[k], t11, t22, t33, t12, mtab, mcon, k,
-                                                      hist, e, 0.25 * (a2 + a2m))
+        t11, t22, t33, t12, w_pl, w_vi = C.law_update(law[k], t11, t22, t33, t12, mtab, mcon, k,
+                                                      sig, hist, e, 0.25 * (a2 + a2m))
         dvi += w_vi
         dpl += w_pl
-        sig[e, 0] = t11
-        sig[e, 1] = t22
-        sig[e, 2] = t33
-        sig[e, 3] = t12
         # internal forces f_int = A B^T σ on x^{n+1}
         scatter_f_int(f_int, n1, n2, n3, x1, y1, x2, y2, x3, y3, t11, t22, t12)
     _book(acc, eel, dpl, dvi, last)

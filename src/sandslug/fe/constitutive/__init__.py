@@ -147,6 +147,19 @@ def law_return(law, t11, t22, t33, t12, mtab, mcon, k, hist, row, vol):
     return t11, t22, t33, t12, 0.0, 0.0
 
 
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def law_update(law, t11, t22, t33, t12, mtab, mcon, k, sig, hist, row, vol):
+    """:func:`law_return`, the stress written to ``sig[row]`` too: either element loop's
+    constitutive update of one row (returns what law_return does)."""
+    t11, t22, t33, t12, w_pl, w_vi = law_return(law, t11, t22, t33, t12, mtab, mcon, k, hist,
+                                                row, vol)
+    sig[row, 0] = t11
+    sig[row, 1] = t22
+    sig[row, 2] = t33
+    sig[row, 3] = t12
+    return t11, t22, t33, t12, w_pl, w_vi
+
+
 @nb.njit(cache=True, inline="always")
 def crushes(law):
     """Whether the critical dt of this law must allow for crushed elements (CRUSHES)."""
