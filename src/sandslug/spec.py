@@ -36,7 +36,7 @@ from .dem.laws.hooke import (collision_time, damping_from_restitution,  # noqa: 
 from .errors import SpecError
 from .scenarios import targets as T
 from .scenarios.targets.base import Section as _Section
-from .scenarios.targets.base import non_negative, positive
+from .scenarios.targets.base import finite, non_negative, positive
 from .scenarios.targets.rigid import RigidTarget
 
 # the shipped presets in the order messages list them; any other presets/*.toml follows
@@ -93,9 +93,7 @@ class SandSpec(_Section):
     @field_validator("offset")
     @classmethod
     def _offset(cls, v):
-        if v is not None and not math.isfinite(v):
-            raise ValueError(f"must be a finite number (m), got {v!r}")
-        return v
+        return finite(v, "m")
 
     @field_validator("restitution")
     @classmethod

@@ -32,6 +32,13 @@ def positive(v: float | None) -> float | None:
     return float(v)
 
 
+def finite(v: float | None, unit: str) -> float | None:
+    """A finite number of any sign (None passes); the message names the ``unit``."""
+    if v is not None and not math.isfinite(v):
+        raise ValueError(f"must be a finite number ({unit}), got {v!r}")
+    return v
+
+
 def non_negative(v: float | None) -> float | None:
     """A finite number >= 0 (None passes)."""
     if v is not None and (not math.isfinite(v) or v < 0):

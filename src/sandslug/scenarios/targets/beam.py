@@ -46,7 +46,7 @@ from ...fe import solver as S
 from ...fe.mesh import Layer, structured_mesh
 from ...fe.supports import Supports
 from ...lumped import beams as B
-from .base import (Scales, at_least_one, fill_from_library, non_negative, positive)
+from .base import Scales, at_least_one, fill_from_library, finite, non_negative, positive
 from .core import FoamCore
 from .structure import STEEL, StructureTarget
 
@@ -95,9 +95,7 @@ class BeamTarget(FoamCore, StructureTarget):
     @field_validator("initial_velocity")
     @classmethod
     def _v(cls, v):
-        if v is not None and not math.isfinite(v):
-            raise ValueError(f"must be a finite number (m/s), got {v!r}")
-        return v
+        return finite(v, "m/s")
 
     @field_validator("face_layers", "core_layers")
     @classmethod
