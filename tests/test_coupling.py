@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from sandslug.coupling import N_OUT, OUT_CONTACTS, OUT_F1, OUT_F2, Surface, surface_forces
+from sandslug.coupling import (
+    N_OUT, OUT_CONTACTS, OUT_F1, OUT_F2, Surface, least_velocity, surface_forces,
+)
 from sandslug.dem.arrays import Discs
 from sandslug.dem.laws.hooke import ContactModel, collision_time
 
@@ -132,3 +134,47 @@ def test_rigid_rotation_and_translation_invariance(theta, shift):
     assert ok or okb
     if ok:
         assert np.allclose(t1, t0, rtol=1e-6, atol=1e-6 * abs(t0).max())
+
+
+# --- the early end with the sand riding on the structure (docs/theory/coupled.md) --------------
+
+
+def _elastic_collision(M, V, m, u):
+    """Velocities after a 1D elastic collision of M (V) and m (u)."""
+    return ((M - m) * V + 2 * m * u) / (M + m), ((m - M) * u + 2 * M * V) / (M + m)
+
+
+def test_least_velocity_is_reached_by_an_elastic_collision():
+    # a structure (M = 3, V = 1) struck from behind by a slower body (m = 1, u = −2): the
+    # elastic collision leaves it the least velocity the bound allows, exactly
+    M, V, m, u = 3.0, 1.0, 1.0, -2.0
+    E = 0.5 * M * V**2 + 0.5 * m * u**2
+    V1, _ = _elastic_collision(M, V, m, u)
+    assert V1 == pytest.approx(-0.5)
+    assert least_velocity(M, M * V, m, m * u, E, allowance=0.0) == pytest.approx(V1, rel=1e-12)
+    # a thick block and a slug of 0.06 % of its mass: the sand cannot stop it
+    assert least_velocity(78.5, 78.5 * 0.28, 0.05, 0.05 * 0.2, 0.5 * 78.5 * 0.28**2 + 20.0) > 0.2
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.tuples(st.floats(0.01, 10.0), st.floats(-5.0, 5.0)), min_size=1, max_size=4),
+       st.floats(0.1, 10.0), st.floats(-1.0, 3.0), st.integers(0, 2**31 - 1))
+def test_least_velocity_holds_through_any_collisions(bodies, M, V, seed):
+    """Random sequences of 1D collisions (restitution in [0, 1]) among the structure and discs
+    never take the structure below the bound of their initial state, and the bound is never
+    above its velocity now."""
+    rng = np.random.default_rng(seed)
+    m = np.array([b[0] for b in bodies])
+    u = np.array([b[1] for b in bodies])
+    E = 0.5 * M * V**2 + 0.5 * float(np.sum(m * u**2))
+    bound = least_velocity(M, M * V, float(m.sum()), float(np.dot(m, u)), E, allowance=0.0)
+    assert bound <= V + 1e-12
+    mass = np.concatenate(([M], m))
+    vel = np.concatenate(([V], u))
+    for _ in range(30):
+        i, j = rng.choice(len(mass), 2, replace=False)
+        e = rng.uniform(0.0, 1.0)
+        mi, mj, vi, vj = mass[i], mass[j], vel[i], vel[j]
+        vc = (mi * vi + mj * vj) / (mi + mj)
+        vel[i], vel[j] = vc - e * (vi - vc), vc - e * (vj - vc)  # momentum kept, energy not gained
+        assert vel[0] >= bound - 1e-9 * (1 + abs(bound))

@@ -257,3 +257,24 @@ def structure_catches_up(y, v, r, t_flight, y_surf, v_surf, horizon, margin):
     closing = v_surf - v
     gap = y + v * t_flight - r - y_surf
     return bool(np.any((closing > 0.0) & (gap - closing * horizon < margin)))
+
+
+def least_velocity(M, P_s, m, P_d, E, allowance=0.01):
+    """The least x_2 velocity the structure's centre of mass can ever have from now on, while the
+    structure (mass ``M``, x_2 momentum ``P_s``) and the discs (total mass ``m``, momentum
+    ``P_d``) exchange momentum only with each other (nothing else acts on them in x_2: the
+    foundation left behind, frictionless lateral walls or periodic), their total energy ``E``
+    (kinetic, and elastic in the structure, the discs' contacts and the surface contact) never
+    rising.
+
+    In the frame of the common centre of mass (velocity V = (P_s + P_d)/(M + m)) the structure
+    has momentum p and the discs −p, so their kinetic energy is at least p²/(2μ),
+    μ = M m/(M + m) (Cauchy–Schwarz), and it is at most the energy not in the centre's motion,
+    E_int = E − (P_s + P_d)²/(2(M + m)). Hence |p| ≤ √(2 μ E_int), and the structure's velocity
+    stays ≥ V − √(2 μ E_int)/M. ``allowance`` × E is added to E_int for the integrators' energy
+    error (well under 1 %: docs/validation.md)."""
+    Mt = M + m
+    V = (P_s + P_d) / Mt
+    E_int = max(E - 0.5 * (P_s + P_d) ** 2 / Mt, 0.0) + allowance * abs(E)
+    mu = M * m / Mt
+    return V - math.sqrt(2.0 * mu * E_int) / M

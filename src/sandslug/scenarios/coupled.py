@@ -336,7 +336,13 @@ class CoupledStepper:
         return np.bincount(self.rows, weights=nominal * a) / self.row_area
 
     def finished(self) -> bool:
-        if not (self.detached and self.unattached):
+        """Whether nothing more can happen to I_t: an unattached structure that has lifted off
+        the foundation and moves away from it for good (module docstring; docs/theory/coupled.md,
+        "When a run stops early"): its lowest node higher than twice its vibration amplitude
+        over a period, and its mean velocity away from the foundation positive now and for ever
+        after — with the sand gone (frozen: it no longer acts), or still on or near it when the
+        sand cannot take enough from it (:meth:`_least_velocity`)."""
+        if not self.unattached:
             return False
         fe = self.fe
         bot = self.model.mesh.bottom_nodes
@@ -344,7 +350,25 @@ class CoupledStepper:
         if V <= 0.0:
             return False
         v_amp = float(np.abs(fe.v[bot, 1] - V).max())
-        return bool(fe.x[bot, 1].min() > 2.0 * v_amp * 4.0 * self.transit + 1e-12)
+        if not fe.x[bot, 1].min() > 2.0 * v_amp * 4.0 * self.transit + 1e-12:
+            return False
+        return self.detached or self._least_velocity() > 0.0
+
+    def _least_velocity(self) -> float:
+        """The least velocity the structure can have from now on with the sand still on or near
+        it (:func:`C.least_velocity`: the structure and every disc exchange x_2 momentum only with
+        each other once the structure has left the foundation; −inf where something else could
+        act on them in x_2: lateral walls with friction, or a beam's span with discs beside it)."""
+        sand = self.spec.sand
+        if self.span is not None or (self.target.disc_lateral(sand) == "walls"
+                                     and sand.lateral_friction > 0.0):
+            return -math.inf
+        d, fe = self.dem, self.fe
+        en = S.energies(self.model, fe)
+        E = (sum(d.kinetic_energy()) + sum(d.elastic_energy()) + self.cout[C.OUT_SPRING_ENERGY]
+             + en["kinetic"] + en["elastic"])
+        return C.least_velocity(float(fe.m.sum()), self.structure_momentum(), float(d.m.sum()),
+                                float(d.momentum()[1]), float(E))
 
     def check(self) -> None:
         """BlowUpError on a non-finite disc, or a disc whose centre is two radii below the
