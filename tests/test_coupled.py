@@ -162,6 +162,11 @@ def test_thick_block_impulsive_limit(attachment):
     I0 = sp.sand.I0
     if attachment == "unattached":
         assert 1.9 < h["I_t"][-1] / I0 < 2.3
+        # it carries the slug away for good: the run stops early with the sand on it, I_t constant
+        # from the lift-off on (docs/theory/coupled.md, "When a run stops early")
+        assert r.stopped_early and r.history["lifted_off"][-1] == 1.0
+        late = h["t"] >= 0.8 * h["t"][-1]
+        assert np.ptp(h["I_t"][late]) <= 1e-9 * h["I_t"][-1]
     else:
         avg, periods, _ = I_t_avg(h["t"], h["I_t"], h["p_f"], sp.sand.p0)
         assert periods >= 5 and 0.9 < avg / I0 < 1.15
