@@ -272,7 +272,7 @@ def least_velocity(M, P_s, m, P_d, E, allowance=0.01):
     μ = M m/(M + m) (Cauchy–Schwarz), and it is at most the energy not in the centre's motion,
     E_int = E − (P_s + P_d)²/(2(M + m)). Hence |p| ≤ √(2 μ E_int), and the structure's velocity
     stays ≥ V − √(2 μ E_int)/M. ``allowance`` × E is added to E_int for the integrators' energy
-    error (well under 1 %: docs/validation.md)."""
+    error (the FE runs' 1e-3 to 4.4e-3 of docs/validation_fe.md, "The reference plates")."""
     Mt = M + m
     V = (P_s + P_d) / Mt
     E_int = max(E - 0.5 * (P_s + P_d) ** 2 / Mt, 0.0) + allowance * abs(E)
