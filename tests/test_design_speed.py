@@ -1,7 +1,7 @@
 """The design search's speed measures (docs/howto/design.md, Speed): the design end of a run
-(t_load + END_PERIODS T, ½ T, instead of simulate's t_load + 12 T, run again to the default end where the answer
-is not final there) and ``--scheduler ADDRESS`` (an existing Dask scheduler) giving the same
-search as the LocalCluster path."""
+(t_load + END_PERIODS T, ½ T, instead of simulate's t_load + 12 T, run again to the default end
+where the answer is not final there) and ``--scheduler ADDRESS`` (an existing Dask scheduler)
+giving the same search as the LocalCluster path."""
 
 import csv
 import os

@@ -26,7 +26,9 @@ step. The frozen discs fly on at their velocities: should the structure's surfac
 velocity), the discs first catch up by a DEM run of their own and the coupled steps resume
 (:meth:`CoupledStepper._recouple`); the blow-up check compares the structure with where the
 flying discs are, not where they were frozen. An unattached structure that has lifted off the
-foundation and moves away from it, with the sand gone, has nothing more to do: the run stops early.
+foundation and moves away from it for good has nothing more to do: the run stops early — with the
+sand gone, or still riding on it where the sand provably cannot bring it back
+(:meth:`CoupledStepper.finished`).
 """
 
 from __future__ import annotations
@@ -280,15 +282,11 @@ class CoupledStepper:
         J_f = float(fe.acc[S.A_J_FOUND])
         err = abs(P_d + J_w + P_s - J_f - self.P0) / abs(self.P0)
         self.max_mom_err = max(self.max_mom_err, err)
-        et, er = d.kinetic_energy()
-        el_n, el_t = d.elastic_energy()
-        en = S.energies(self.model, fe)
+        e_kin, e_el, en = self._energies()
         # everything the slug's kinetic energy has become; the rest was dissipated in the
         # contacts (disc–disc and disc–wall dashpots and friction, the plate contact's)
-        # the plate contact's springs
-        el_s = self.cout[C.OUT_SPRING_ENERGY] if not self.detached else 0.0
-        known = (et + er + el_n + el_t + el_s + en["kinetic"] + en["elastic"] + en["plastic"]
-                 + en["viscous"] + en["contact_loss"])
+        known = (e_kin + e_el + en["kinetic"] + en["elastic"] + en["plastic"] + en["viscous"]
+                 + en["contact_loss"])
         row = {
             "t": self.t,
             "p_f": -self.cout[C.OUT_F2] / W if not self.detached else 0.0,  # Eq. (3.15)
@@ -301,8 +299,8 @@ class CoupledStepper:
             "impulse_side_walls": J_w / W,
             "momentum_error": err,
             "n_contacts": self.cout[C.OUT_CONTACTS] if not self.detached else 0.0,
-            "disc_kinetic": (et + er) / W,
-            "disc_elastic": (el_n + el_t + el_s) / W,
+            "disc_kinetic": e_kin / W,
+            "disc_elastic": e_el / W,
             "fe_kinetic": en["kinetic"] / W,
             "fe_elastic": en["elastic"] / W,
             "fe_plastic": en["plastic"] / W,
@@ -318,6 +316,15 @@ class CoupledStepper:
             rc = self.row_compression()
             row["eps_c_face"], row["eps_c_rear"] = float(rc[0]), float(rc[-1])
         return row
+
+    def _energies(self) -> tuple[float, float, dict]:
+        """(the discs' kinetic energy, translational and rotational; the elastic energy of their
+        contacts, the surface contact's springs included; the structure's :func:`S.energies`)."""
+        d = self.dem
+        et, er = d.kinetic_energy()
+        el_n, el_t = d.elastic_energy()
+        el_s = self.cout[C.OUT_SPRING_ENERGY] if not self.detached else 0.0
+        return et + er, el_n + el_t + el_s, S.energies(self.model, self.fe)
 
     def permanent_compression(self) -> float:
         """The core's permanent compression Δc/c: the area-weighted mean over the core of the
@@ -364,9 +371,8 @@ class CoupledStepper:
                                      and sand.lateral_friction > 0.0):
             return -math.inf
         d, fe = self.dem, self.fe
-        en = S.energies(self.model, fe)
-        E = (sum(d.kinetic_energy()) + sum(d.elastic_energy()) + self.cout[C.OUT_SPRING_ENERGY]
-             + en["kinetic"] + en["elastic"])
+        e_kin, e_el, en = self._energies()
+        E = e_kin + e_el + en["kinetic"] + en["elastic"]
         return C.least_velocity(float(fe.m.sum()), self.structure_momentum(), float(d.m.sum()),
                                 float(d.momentum()[1]), float(E))
 

@@ -27,7 +27,7 @@ from ...fe import materials as M
 from ...fe.mesh import Layer, dispersion_rows
 from ...library import cores
 from ...lumped import LumpedResult, solve
-from .base import (Scales, at_least_one, fill_from_library, non_negative, positive)
+from .base import Scales, at_least_one, fill_from_library, non_negative, positive
 from .core import FoamCore
 from .structure import STEEL, StructureTarget
 
