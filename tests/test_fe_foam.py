@@ -207,4 +207,32 @@ def test_plate_rows_are_the_papers_unless_the_loading_time_asks_for_more():
         "face_thickness": 1e-3, "core_modulus": 20e9}})
     core, face = thick.target.rows(thick.sand)
     c_p = M.p_wave_speed(thick.target.materials(thick.sand)[1].row)
-    assert core == dispersion_rows(1.0, c_p, thick.sand.pulse_duration) > 40 and face == 5
+    t_core = thick.sand.pulse_duration + 1e-3 * 8000.0 / (2000.0 * c_p)  # tau + m_f / (rho_c c_p)
+    assert thick.target.core_load_time(thick.sand, c_p) == pytest.approx(t_core, rel=1e-12)
+    assert core == dispersion_rows(1.0, c_p, t_core) > 40 and face == 5
+
+
+def test_the_face_sheet_spreads_the_pulse_the_core_carries():
+    # the premise of PlateTarget.core_load_time: a face of mass m_f on an elastic core of
+    # impedance Z = rho_c c_p passes p_f through a first-order filter of time constant m_f/Z,
+    # so p_0 for tau reaches the core with the peak p_0 (1 - exp(-tau Z/m_f)), doubled at the
+    # attached foundation before the reflection returns (c > c_p tau/2). Here m_f/Z = tau:
+    # 2 (1 - 1/e) p_0 = 1.264 p_0 at t = c/c_p + tau, on the rows that rule gives (not ~150).
+    s = load_preset("plate-pulse")
+    c = 0.04
+    base = with_overrides(s, {"target": {"core_modulus": 2e9, "core_thickness": c,
+                                         "core_strength": 1e10}})
+    rho_c = base.target.plate(base.sand).rho_c
+    c_p = M.p_wave_speed(base.target.materials(base.sand)[1].row)
+    tau = base.sand.pulse_duration
+    assert c > c_p * tau / 2
+    spec = with_overrides(base, {
+        "target": {"face_thickness": tau * rho_c * c_p / base.target.density,
+                   "lateral_size": s.sand.width, "attachment": "attached"},
+        "run": {"t_end_bar": 2.5, "sample_every": 20}})
+    assert spec.target.core_load_time(spec.sand, c_p) == pytest.approx(2 * tau, rel=1e-12)
+    assert spec.target.rows(spec.sand)[0] == 53
+    r = run_pulse_model(spec, build_model(spec))
+    p_t, t = np.asarray(r.history["p_t"]), np.asarray(r.history["t"])
+    assert p_t.max() / spec.sand.p0 == pytest.approx(2 * (1 - math.exp(-1)), rel=0.005)
+    assert t[p_t.argmax()] == pytest.approx(c / c_p + tau, rel=0.01)

@@ -231,16 +231,29 @@ class PlateTarget(FoamCore, StructureTarget):
 
     def rows(self, sand) -> tuple[int, int]:
         """(core, face) rows: ``core_layers`` (c/40) and ``face_layers`` (h/5), or more where
-        the shortest load the plate sees, the sand's ε_s H/v_0, would disperse crossing the
-        layer at its elastic wave speed (:func:`sandslug.fe.mesh.dispersion_rows`, as for a
-        block; it asks for more only for cores or faces several times the sand's ε_s H/v_0 × c_p
-        / 20 thick, none of the paper's)."""
+        the shortest load a layer sees would disperse crossing it at its elastic wave speed
+        (:func:`sandslug.fe.mesh.dispersion_rows`, as for a block). The face sees the sand's
+        τ = ε_s H/v_0; the core sees it through the face: :meth:`core_load_time`. None of the
+        paper's plates needs more than c/40 and h/5."""
         d = self.plate(sand)
         mats = self.materials(sand)
-        tau = sand.pulse_duration
-        core = dispersion_rows(d.c, M.p_wave_speed(mats[FOAM].row), tau)
-        face = dispersion_rows(self.face_thickness_for(sand), M.p_wave_speed(mats[STEEL].row), tau)
+        c_p = M.p_wave_speed(mats[FOAM].row)
+        core = dispersion_rows(d.c, c_p, self.core_load_time(sand, c_p))
+        face = dispersion_rows(self.face_thickness_for(sand), M.p_wave_speed(mats[STEEL].row),
+                               sand.pulse_duration)
         return max(self.core_layers, core), max(self.face_layers, face)
+
+    def core_load_time(self, sand, c_p: float) -> float:
+        """The duration of the load the core's elastic wave carries: τ + m_f/(ρ_c c_p).
+
+        The face sheet (mass m_f, thin and stiff against the core) is driven by the sand's
+        pressure and held by the core's impedance Z = ρ_c c_p, m_f dv/dt = p_f − Z v: the core
+        receives σ = Z v, p_f through a first-order filter of time constant m_f/Z. A pulse of
+        duration τ reaches it with its front ramped over τ and its tail stretched by m_f/Z
+        (docs/validation_fe.md, "Dispersion": a design plate's I_t and stroke on 40 to 340
+        core rows agree to 0.05 %)."""
+        d = self.plate(sand)
+        return sand.pulse_duration + d.m_f / (d.rho_c * c_p)
 
     def materials(self, sand) -> list[M.Material]:
         """The face sheet's steel and the core's foam (Eqs 3.5–3.12)."""
