@@ -127,7 +127,8 @@ def test_buffer_plate_pulse_energy_and_momentum_balance(attachment):
 
 def test_buffer_plate_matches_the_lumped_equations_under_the_same_pulse():
     # G-III under p_0 for eps_s H/v_0: the lumped equations of motion (Eqs 2.1, 2.3, 2.5 with the
-    # pulse as the load), (m_f + rho_c s_f) dv/dt = p(t) - sigma_c - rho_c v^2/eps_D, ds_f/dt = v/eps_D,
+    # pulse as the load), (m_f + rho_c s_f) dv/dt = p(t) - sigma_c - rho_c v^2/eps_D,
+    # ds_f/dt = v/eps_D,
     # give eps_c^max = s_f eps_D / c. With a thin shock (l = c/40, 80 core layers) the FE agrees.
     from scipy.integrate import solve_ivp
 
@@ -137,7 +138,8 @@ def test_buffer_plate_matches_the_lumped_equations_under_the_same_pulse():
 
     def rhs(t, y):
         p = p0 if t < tau else 0.0
-        return [(p - d.sigma_c - d.rho_c * y[0] ** 2 / d.eps_D) / (d.m_f + d.rho_c * y[1]), y[0] / d.eps_D]
+        return [(p - d.sigma_c - d.rho_c * y[0] ** 2 / d.eps_D) / (d.m_f + d.rho_c * y[1]),
+                y[0] / d.eps_D]
 
     stop = lambda t, y: y[0] if t > tau else 1.0  # noqa: E731
     stop.terminal, stop.direction = True, -1
@@ -149,10 +151,12 @@ def test_buffer_plate_matches_the_lumped_equations_under_the_same_pulse():
     spec = with_overrides(s, {"target": {"lateral_size": s.sand.width, "core_layers": 80,
                                          "core_viscosity": eta}, "run": {"sample_every": 20}})
     r = run_pulse_model(spec, build_model(spec), t_end=70e-6)
-    assert abs(r.history["eps_c"].max() / eps_lumped - 1.0) < 0.05, (r.history["eps_c"].max(), eps_lumped)
+    eps = r.history["eps_c"].max()
+    assert abs(eps / eps_lumped - 1.0) < 0.05, (eps, eps_lumped)
 
 
-@pytest.mark.parametrize("name, lo, hi", [("G-II", 1.0, 1.1), ("G-III", 0.3, 0.6), ("G-IV", 0.0, 0.02)])
+@pytest.mark.parametrize("name, lo, hi",
+                         [("G-II", 1.0, 1.1), ("G-III", 0.3, 0.6), ("G-IV", 0.0, 0.02)])
 def test_reference_plates_under_the_pulse_crush_as_their_regimes_say(name, lo, hi):
     # docs/paper-notes.md §3: G-II fully densifies (slap), G-III crushes part of the core,
     # G-IV stays elastic
@@ -180,7 +184,8 @@ def test_run_pulse_reports_progress_frames_and_info():
     assert len(r.frames) == 3 and r.frames[0].t == 0.0
     assert r.frames[-1].t == pytest.approx(s.sand.time_unit, abs=r.info["dt"])
     fr = r.frames[-1]
-    assert fr.nodes.shape == (r.info["n_nodes"], 2) and fr.triangles.shape == (r.info["n_elements"], 3)
+    assert fr.nodes.shape == (r.info["n_nodes"], 2)
+    assert fr.triangles.shape == (r.info["n_elements"], 3)
     for k in ("t", "p_f", "p_t", "I_t", "eps_c", "kinetic", "elastic", "plastic", "viscous",
               "external_work", "P_s"):
         assert len(r.history[k]) == len(r.history["t"])

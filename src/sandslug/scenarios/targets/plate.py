@@ -110,7 +110,8 @@ class PlateTarget(FoamCore, StructureTarget):
                     "a plate needs sigma_bar and H_bar (with psi, m_bar), or core_thickness with "
                     "core_density and core_strength or a core_material (with face_thickness); "
                     f"missing {', '.join(missing)}")
-        if not groups and self.core_material is None and "core_modulus" not in self.model_fields_set:
+        if (not groups and self.core_material is None
+                and "core_modulus" not in self.model_fields_set):
             warnings.warn(MODULUS_WARNING, CoreModulusWarning, stacklevel=1)
         return self
 
