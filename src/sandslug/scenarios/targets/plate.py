@@ -251,8 +251,8 @@ class PlateTarget(FoamCore, StructureTarget):
         pressure and held by the core's impedance Z = ρ_c c_p, m_f dv/dt = p_f − Z v: the core
         receives σ = Z v, p_f through a first-order filter of time constant m_f/Z. A pulse of
         duration τ reaches it with its front ramped over τ and its tail stretched by m_f/Z
-        (docs/validation_fe.md, "Dispersion": a design plate's I_t and stroke on 40 to 340
-        core rows agree to 0.05 %)."""
+        (docs/validation_fe.md, "Dispersion": design plates' I_t, stroke and ε_c on 40 to 383
+        core rows agree to 0.1 %)."""
         d = self.plate(sand)
         return sand.pulse_duration + d.m_f / (d.rho_c * c_p)
 
