@@ -19,13 +19,13 @@ impulse received by the foundation and the side walls equals the slug's initial 
 structure's momentum at t_n is Σ m v^{n−½} + ½ dt Σ f_ext^n (its velocities live at half steps).
 
 When the sand has left the structure for good (no disc touches it, every disc is above it and
-moving away faster than any surface node), the discs no longer affect the structure: they are
-frozen (their momentum is kept in the balance) and the structure goes on alone at its own stable
-step. The frozen discs fly on at their velocities: should the structure's surface gain on them
-(an unattached plate rebounding off the foundation after a slap oscillates about its mean
-velocity), the discs first catch up by a DEM run of their own and the coupled steps resume
-(:meth:`CoupledStepper._recouple`); the blow-up check compares the structure with where the
-flying discs are, not where they were frozen. An unattached structure that has lifted off the
+moving away faster than any surface node), the discs no longer affect the structure: it goes on
+alone at its own stable step, and after each chunk of its steps the discs fly on by a DEM run of
+their own over the same time (they touch only each other and the walls: their collisions can
+still send a disc back). Should the structure's surface gain on a disc (an unattached plate
+rebounding off the foundation after a slap oscillates about its mean velocity; the face of an
+attached thick block rings), the coupled steps resume (:meth:`CoupledStepper._recouple`). An
+unattached structure that has lifted off the
 foundation and moves away from it for good has nothing more to do: the run stops early — with the
 sand gone, or still riding on it where the sand provably cannot bring it back
 (:meth:`CoupledStepper.finished`).
@@ -195,6 +195,7 @@ class CoupledStepper:
                 S.step(self.model, self.fe, self.dt, None, n)
                 self.n_steps += n
                 self.t += n * self.dt
+                self._fly(n * self.dt)
                 if self._sand_returns():
                     self._recouple()
             else:
@@ -206,23 +207,30 @@ class CoupledStepper:
                     self.t_detached = self.t
                 self._adapt_dt(np.inf if self.detached else self.dt_dem)
 
+    def _fly(self, span: float) -> None:
+        """The discs over ``span`` seconds by a DEM run of their own, at most the discs' dt per
+        step (the structure stepped alone over it: they touch only each other and the walls, so
+        momentum stays exact; a disc that their collisions send back is seen by the next
+        :meth:`_sand_returns`, not carried through the structure)."""
+        d = self.dem
+        n = max(1, int(math.ceil(span / self.dt_dem - 1e-9)))
+        d.dt = span / n
+        d.advance(n)
+
     def _sand_returns(self) -> bool:
-        """Whether the structure may reach the sand it left (the frozen discs fly on at their
-        velocities): within two chunks, to half a radius (:func:`C.structure_catches_up`)."""
+        """Whether the structure may reach the sand it left (the discs where they are now, flying
+        on at their velocities): within two chunks, to half a radius
+        (:func:`C.structure_catches_up`)."""
         d, fe = self.dem, self.fe
         return C.structure_catches_up(
-            d.x[:, 1], d.v[:, 1], d.r, self.t - self.t_detached, fe.x[self.top, 1].max(),
+            d.x[:, 1], d.v[:, 1], d.r, 0.0, fe.x[self.top, 1].max(),
             fe.v[self.top, 1].max(), 2.0 * CHECK_EVERY * self.dt, 0.5 * float(d.r.min()))
 
     def _recouple(self) -> None:
-        """Back to the coupled steps: the discs, frozen since t_detached, first catch up with the
-        structure by a DEM run of their own (they touched nothing but each other and the walls:
-        momentum stays exact), then the contact forces are evaluated and dt is the coupled one."""
+        """Back to the coupled steps: the discs, flown on with the structure (:meth:`_fly`), are
+        where the structure's surface may reach them; the contact forces are evaluated and dt is
+        the coupled one."""
         d = self.dem
-        span = self.t - self.t_detached
-        n = max(1, int(math.ceil(span / self.dt_dem)))
-        d.dt = span / n
-        d.advance(n)
         self.detached = False
         self.t_detached = math.nan
         f0, tq0 = d.f.copy(), d.tq.copy()
@@ -347,7 +355,7 @@ class CoupledStepper:
         the foundation and moves away from it for good (module docstring; docs/theory/coupled.md,
         "When a run stops early"): its lowest node higher than twice its vibration amplitude
         over a period, and its mean velocity away from the foundation positive now and for ever
-        after — with the sand gone (frozen: it no longer acts), or still on or near it when the
+        after — with the sand gone (it no longer acts), or still on or near it when the
         sand cannot take enough from it (:meth:`_least_velocity`)."""
         if not self.unattached:
             return False
@@ -381,8 +389,6 @@ class CoupledStepper:
         structure's lowest surface node or outside a lateral wall (:func:`check_discs`)."""
         ymin = self.fe.x[self.top, 1].min()
         floor = ymin - 2.0 * self.dem.r
-        if self.detached:  # frozen at t_detached, the discs fly on: compare where they are now
-            floor = floor - self.dem.v[:, 1] * (self.t - self.t_detached)
         if self.span is not None:  # a beam: below it beside its span is not through it
             floor = np.where(self._over_structure(), floor, -np.inf)
         check_discs(self.dem, self.t, floor, "the structure")
