@@ -9,7 +9,7 @@ import time
 import numpy as np
 import pytest
 
-from sandslug.scenarios.coupled import run_coupled
+from sandslug.scenarios.coupled import CoupledStepper, run_coupled
 from sandslug.lumped import solve
 from sandslug.spec import load_preset, with_overrides
 
@@ -171,3 +171,52 @@ def test_thick_block_impulsive_limit(attachment):
         avg, periods, _ = I_t_avg(h["t"], h["I_t"], h["p_f"], sp.sand.p0)
         assert periods >= 5 and 0.9 < avg / I0 < 1.15
         assert h["I_t"].max() / I0 > 1.8  # the transient maximum equals the unattached one
+
+
+def test_a_disc_sent_back_by_the_departing_sand_is_caught_by_the_structure():
+    # after the sand has gone the structure steps alone, but the discs go on colliding with each
+    # other: B, falling at 40 m/s onto A (leaving at 2 m/s, 3 radii above the face), sends A
+    # back. The stepper must see A coming (the discs fly on by their own DEM run) and take the
+    # sand back into the coupled steps before A reaches the face, so A bounces off it: no disc
+    # through the structure, and no energy made (the frozen-and-extrapolated discs of before
+    # were caught up in one run after the fact, A deep in the face).
+    sp = with_overrides(load_preset("block"), {"sand": {"width": 2e-3}})
+    st = CoupledStepper(sp)
+    d = st.dem
+    r = float(d.r.max())
+    ys = float(st.fe.x[st.top, 1].max())
+    n = d.n
+    # the rest of the slug far above, on a sparse grid, leaving together at 50 m/s
+    cols = max(1, int(sp.sand.width / (3 * r)))
+    k = np.arange(n)
+    d.x[:, 0] = (k % cols + 0.5) * sp.sand.width / cols
+    d.x[:, 1] = ys + 0.02 + (k // cols) * 3 * r
+    d.v[:] = 0.0
+    d.v[:, 1] = 50.0
+    d.w[:] = 0.0
+    a, b = 0, 1
+    d.x[a] = (0.5 * sp.sand.width, ys + r + 3 * r)
+    d.x[b] = (0.5 * sp.sand.width, ys + 4 * r + 4 * r)
+    d.v[a] = (0.0, 2.0)
+    d.v[b] = (0.0, -40.0)
+    d.f[:] = 0.0
+    d.tq[:] = 0.0
+    d.rebuild()
+    st.detached, st.t_detached = True, st.t
+    st.dt = st.fe_safety * st.dt_fe_stable
+    e0 = sum(st._energies()[:2]) + sum(st._energies()[2][k] for k in ("kinetic", "elastic"))
+    recoupled, gap, va = False, [], []
+    t_stop = st.t + 30e-6
+    while st.t < t_stop:
+        st.advance(20, t_stop)
+        st.check()
+        recoupled |= not st.detached
+        gap.append((d.x[a, 1] - ys) / r)
+        va.append(d.v[a, 1])
+    e_k, e_el, en = st._energies()
+    e1 = e_k + e_el + en["kinetic"] + en["elastic"]
+    hit = int(np.argmax(np.asarray(va) < -20.0))  # B has sent A back, at ~ -33 m/s
+    assert hit > 0 and recoupled
+    assert max(va[hit:]) > 10.0  # ... and the face has sent it up again
+    assert min(gap) > 0.9  # touching the face, never more than 0.1 r into it
+    assert e1 <= e0 * (1 + 1e-3), (e0, e1)  # the contacts dissipate, none makes energy
