@@ -176,10 +176,10 @@ def test_structure_catches_up_only_with_sand_it_gains_on():
     r = np.full(2, 1e-4)
     v = np.array([127.0, 130.0])
     # the surface at 0.85 mm moving at 126 m/s: slower than every disc, never catches up
-    assert not C.structure_catches_up(y, v, r, 0.0, 0.85e-3, 126.0, 1e-6, 5e-5)
+    assert not C.structure_catches_up(y, v, r, 0.85e-3, 126.0, 1e-6, 5e-5)
     # moving at 128 m/s: it gains 1 m/s on disc 0, whose bottom is 50 µm above it: within a
     # horizon of 10 µs it comes within the margin
-    assert C.structure_catches_up(y, v, r, 0.0, 0.85e-3, 128.0, 10e-6, 5e-5)
-    assert not C.structure_catches_up(y, v, r, 0.0, 0.85e-3, 128.0, 1e-9, 1e-6)
-    # the frozen discs have flown on for 1 µs: 127 µm higher
-    assert not C.structure_catches_up(y, v, r, 1e-6, 0.85e-3, 128.0, 10e-6, 5e-5)
+    assert C.structure_catches_up(y, v, r, 0.85e-3, 128.0, 10e-6, 5e-5)
+    assert not C.structure_catches_up(y, v, r, 0.85e-3, 128.0, 1e-9, 1e-6)
+    # the discs 1 µs later: 127 µm higher
+    assert not C.structure_catches_up(y + v * 1e-6, v, r, 0.85e-3, 128.0, 10e-6, 5e-5)

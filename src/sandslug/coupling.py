@@ -244,18 +244,18 @@ def coupled_steps(nsteps, dt, dt_fe_first, d, p, walls, law, box, surf, fs, fm):
     return p, rebuilds, done, rc, damp
 
 
-def structure_catches_up(y, v, r, t_flight, y_surf, v_surf, horizon, margin):
+def structure_catches_up(y, v, r, y_surf, v_surf, horizon, margin):
     """Whether the structure's surface may reach sand that left it (docs: the detached phase of
     :mod:`sandslug.scenarios.coupled`).
 
-    The discs (centres ``y``, velocities ``v``, radii ``r`` in x_2) were frozen ``t_flight`` ago
-    and fly on ballistically; the surface's highest node is at ``y_surf`` and its fastest moves
-    at ``v_surf``. True when a disc that the surface gains on (v_surf > v) would be closer than
-    ``margin`` to it after ``horizon`` more seconds. An elastic structure rebounding off the
-    foundation (a slap onto a stiff densified core) oscillates about its mean velocity, so its
-    surface can catch up with sand that left it moving only a little faster."""
+    The discs (centres ``y``, velocities ``v``, radii ``r`` in x_2, where they are now) fly on;
+    the surface's highest node is at ``y_surf`` and its fastest moves at ``v_surf``. True when a
+    disc that the surface gains on (v_surf > v) would be closer than ``margin`` to it after
+    ``horizon`` more seconds. An elastic structure rebounding off the foundation (a slap onto a
+    stiff densified core) oscillates about its mean velocity, so its surface can catch up with
+    sand that left it moving only a little faster."""
     closing = v_surf - v
-    gap = y + v * t_flight - r - y_surf
+    gap = y - r - y_surf
     return bool(np.any((closing > 0.0) & (gap - closing * horizon < margin)))
 
 

@@ -25,10 +25,9 @@ their own over the same time (they touch only each other and the walls: their co
 still send a disc back). Should the structure's surface gain on a disc (an unattached plate
 rebounding off the foundation after a slap oscillates about its mean velocity; the face of an
 attached thick block rings), the coupled steps resume (:meth:`CoupledStepper._recouple`). An
-unattached structure that has lifted off the
-foundation and moves away from it for good has nothing more to do: the run stops early — with the
-sand gone, or still riding on it where the sand provably cannot bring it back
-(:meth:`CoupledStepper.finished`).
+unattached structure that has lifted off the foundation and moves away from it for good has
+nothing more to do: the run stops early — with the sand gone, or still riding on it where the
+sand provably cannot bring it back (:meth:`CoupledStepper.finished`).
 """
 
 from __future__ import annotations
@@ -223,7 +222,7 @@ class CoupledStepper:
         (:func:`C.structure_catches_up`)."""
         d, fe = self.dem, self.fe
         return C.structure_catches_up(
-            d.x[:, 1], d.v[:, 1], d.r, 0.0, fe.x[self.top, 1].max(),
+            d.x[:, 1], d.v[:, 1], d.r, fe.x[self.top, 1].max(),
             fe.v[self.top, 1].max(), 2.0 * CHECK_EVERY * self.dt, 0.5 * float(d.r.min()))
 
     def _recouple(self) -> None:
