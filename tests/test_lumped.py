@@ -158,3 +158,18 @@ def test_bad_groups_raise_typed_errors(kw, field):
     with pytest.raises(SandslugError) as ei:
         solve(**args)
     assert ei.value.field == field and field in str(ei.value)
+
+
+def test_a_core_a_hair_weaker_than_p0_is_arrested_not_pulled_back():
+    # sigma_bar = 1 - 1 ulp through dimensional units (hypothesis found it: T scaled by
+    # 0.01171875): phase A ends with the face at -5e-10 m/s, round-off, and phase B used to run
+    # the face backwards (eps_c = -2 eps_D, I_t = 3.12 I_0). The limit sigma_bar -> 1- is regime
+    # III with no crush and I_t = I_0, continuous with regime IV at sigma_bar = 1
+    d = P.to_dimensional(P.Groups(sigma_bar=1.0, H_bar=1.0, psi=1.0, m_bar=1.0, rho_bar=0.5,
+                                  eps_D=0.5))
+    T = 0.01171875
+    r = solve_dimensional(d.m_f, d.rho_c, d.c, d.sigma_c / T**2, d.H, d.v0 / T, d.rho_bar,
+                          d.rho_s, d.eps_D).normalised()
+    assert r["regime"] in ("III", "IV")
+    assert r["eps_c_max_over_eps_D"] == pytest.approx(0.0, abs=1e-9)
+    assert r["I_t_over_I0"] == pytest.approx(1.0, rel=1e-9)

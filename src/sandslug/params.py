@@ -27,6 +27,9 @@ RHO_S = 2700.0  # kg/m³, sand grain density
 RHO_BAR = 0.2  # slug relative density
 RHO_MAX = 0.9  # maximum packing of discs, Eq. (2.16)
 EPS_D = 0.8  # core densification strain
+# regime IV from σ̄_c ≥ 1 (paper-notes C2), to round-off: a σ̄_c a few ulps below 1 (σ_c and p_0
+# from dimensional inputs) has no crush and I_t = I_0 on either side, and is called IV
+SIGMA_BAR_IV = 1.0 - 1e-12
 PSI = 0.7
 M_BAR = 1.0
 RHO_STEEL = 8000.0  # kg/m³

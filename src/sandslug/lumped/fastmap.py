@@ -65,7 +65,7 @@ def _hermite(y0, d0, y1, d1, h, x):
 def solve_point(sb, Hb, psi, mb, eD, es, n_steps):
     """Regime (1-4), ε_c^max/ε_D, t̄_end, t̄_core (NaN: never), t̄_sand, v̄_1 (NaN), I_t/I_0."""
     nan = np.nan
-    if sb >= 1.0:  # Case II (C2): regime IV, slug densifies at t̄ = ε_s (C4)
+    if sb >= P.SIGMA_BAR_IV:  # Case II (C2): regime IV, slug densifies at t̄ = ε_s (C4)
         return 4, 0.0, 0.0, nan, es, nan, 1.0
     sf_dense = 1.0 / Hb
     h = 1.0 / n_steps

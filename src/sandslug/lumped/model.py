@@ -132,7 +132,7 @@ def solve(sigma_bar: float, H_bar: float, psi: float = P.PSI, m_bar: float = P.M
     es, Hb, mb = g.eps_s, g.H_bar, g.m_bar
     sf_dense = 1.0 / Hb  # s̄_f at full core densification (C1)
 
-    if g.sigma_bar >= 1.0:  # Case II (C2): regime IV
+    if g.sigma_bar >= P.SIGMA_BAR_IV:  # Case II (C2): regime IV
         t_s = es  # C4
         t = np.linspace(0.0, t_s, n_history)
         return LumpedResult("IV", 0.0, 0.0, None, t_s, 1.0, None, g, t, np.zeros_like(t),
@@ -172,6 +172,12 @@ def solve(sigma_bar: float, H_bar: float, psi: float = P.PSI, m_bar: float = P.M
 
     # Event (ii): the slug has densified; phase B, Eqs (2.14)-(2.15).
     t1, v1, sf1 = tA, vA, sfA
+    if not v1 > 0.0:
+        # the face is already at rest (σ̄_c → 1⁻: σ_s and σ_f cancel to round-off, and phase A
+        # can end a hair below 0, where the arrest event of phase B, a downward crossing of
+        # v = 0, would never fire): arrested when the slug densifies, regime III
+        return LumpedResult("III", float(min(max(sf1, 0.0) * Hb, 1.0)), t1, None, t1,
+                            float(g.sigma_bar * t1 / es), 0.0, g, *_cat(hist_t, hist_v, hist_e))
     arrest = _event(lambda t, y: y[0], direction=-1)
     core_dense_B = _event(lambda t, y: y[1] - sf_dense, direction=1)
     # M v falls at the rate σ_c (momentum integral), so the arrest comes by t̄ = ε_s/σ̄_c
@@ -239,7 +245,7 @@ def solve_dimensional(m_f: float, rho_c: float, c: float, sigma_c: float, H: flo
     es = d.eps_s
     rs = rho_bar * rho_s  # ρ̄ρ_s
     p0 = rs * v0**2 / es  # Eq. (2.12)
-    if sigma_c >= p0:  # C2: σ̄_c ≥ 1, no plastic shock in the core
+    if sigma_c >= P.SIGMA_BAR_IV * p0:  # C2: σ̄_c ≥ 1, no plastic shock in the core
         t_s = es * H / v0  # C4
         return DimensionalResult("IV", 0.0, 0.0, None, t_s, p0 * t_s, d)
 
@@ -267,6 +273,9 @@ def solve_dimensional(m_f: float, rho_c: float, c: float, sigma_c: float, H: flo
         return DimensionalResult("I", eps_D, tA, tA, t_sand, I_t, d)
 
     M_H = m_f + rs * H
+    if not v > 0.0:  # at rest when the slug densifies (σ̄_c → 1⁻, round-off): as in solve()
+        return DimensionalResult("III", min(eps_D * max(sf, 0.0) / c, eps_D), tA, None, tA,
+                                 sigma_c * tA, d)
 
     def rhsB(t, y):
         v, sf = y
