@@ -278,5 +278,8 @@ def test_inverted_quad_is_a_blow_up_naming_it():
     model = _free(mesh)
     st = S.init_state(model)
     st.v[8] = (-3e-3 / 1e-6, -3e-3 / 1e-6)  # the top-right corner through its quad
+    st.v[4] = (1.0, 0.5)  # the centre node: every quad strains
     with pytest.raises(BlowUpError, match="FE element 3 inverted"):
         S.step(model, st, 1e-6, None, 1)
+    # the step stopped before any stress or history was written (quads 0-2 would have stressed)
+    assert not st.sig.any() and not st.hist.any()

@@ -36,7 +36,8 @@ from numba import njit
 
 from .dem.integrate import compute_forces, half_kick, kick_drift_rebuild
 from .dem.laws import normal_energy, normal_force, tangential_energy, tangential_force
-from .fe.solver import advance as fe_advance
+from .fe.solver import advance_with as fe_advance_with
+from .fe.solver import scratch as fe_scratch
 
 # slots of Surface.out, written by surface_forces at each force evaluation
 OUT_F1, OUT_F2 = 0, 1  # force of the sand on the structure, N per metre of depth
@@ -229,10 +230,11 @@ def coupled_steps(nsteps, dt, dt_fe_first, d, p, walls, law, box, surf, fs, fm):
     damp = 0.0
     done = 0
     rc = 0
+    scr = fe_scratch(fm)  # the element loop's work arrays, once for the nsteps
     for k in range(nsteps):
         p, rb = kick_drift_rebuild(d, p, walls, box, dt)
         rebuilds += rb
-        rc = fe_advance(fs, fm, surf.f_ext, dt_fe_first if k == 0 else dt, 1)
+        rc = fe_advance_with(fs, fm, surf.f_ext, dt_fe_first if k == 0 else dt, 1, scr)
         compute_forces(d, p, walls, law, box, dt)
         surf.f_ext[:, :] = 0.0
         surface_forces(d, law, surf, fs.x, fs.v, dt)

@@ -31,13 +31,25 @@ p_i, q_i), so ∂x/∂ξ = a1 + a3 η, ∂x/∂η = a2 + a3 ξ: the pieces below
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
+import llvmlite.binding as llvm
 import numba as nb
+import numpy as np
 
 from . import constitutive as C
 from .constitutive.elastic import predictor
 from .constitutive.layout import E, K_LAM, K_MU, KIND, NU, RHO
 from .cst import energy_density, rotate, spin_rotation
+
+# The quad loop's passes (:func:`trial_stresses`, :func:`nodal_forces`) run four quads at once in
+# SIMD lanes only if LLVM's loop vectorizer may check at run time that their flat arrays do not
+# overlap: they touch more array segments than its default limits allow (8 memory checks, 16
+# SCEV assumptions). Raised here, before any kernel is compiled; vectorizing never reorders a
+# floating-point sum without fast-math, so the results are bitwise those of the scalar loop.
+for _opt in ("-runtime-memory-check-threshold=256", "-vectorize-memory-check-threshold=256",
+             "-vectorize-scev-check-threshold=256"):
+    llvm.set_option("sandslug", _opt)
 
 G = 1.0 / math.sqrt(3.0)  # Gauss abscissa
 # the Gauss points (ξ_g, η_g), point g next to node g
@@ -79,18 +91,6 @@ def shape_derivatives(xi, eta):
 
 
 @nb.njit(cache=True, inline="always")
-def quad_gather(x, v, quad, q):
-    """Node indices, velocities and coordinates of quad q."""
-    n0 = quad[q, 0]
-    n1 = quad[q, 1]
-    n2 = quad[q, 2]
-    n3 = quad[q, 3]
-    return (n0, n1, n2, n3,
-            v[n0, 0], v[n0, 1], v[n1, 0], v[n1, 1], v[n2, 0], v[n2, 1], v[n3, 0], v[n3, 1],
-            x[n0, 0], x[n0, 1], x[n1, 0], x[n1, 1], x[n2, 0], x[n2, 1], x[n3, 0], x[n3, 1])
-
-
-@nb.njit(cache=True, inline="always")
 def point_forces(F, t11, t22, t12, det, xx, xe, yx, ye, xi, eta):
     """F = (fx_0 … fx_3, fy_0 … fy_3, P, Q) plus Gauss point (ξ, η)'s share of the quad's forces
     (module docstring): its deviatoric normal stress ½(σ11 − σ22) on A_g b^g, its dilatation and
@@ -106,14 +106,12 @@ def point_forces(F, t11, t22, t12, det, xx, xe, yx, ye, xi, eta):
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
-def centre_forces(f_int, nodes, a1, a2, b1, b2, F):
-    """f_int += the quad's forces: the points' sums F of :func:`point_forces` (deviatoric fx, fy
-    per node of ``nodes``, the dilatation P and shear Q times b^c with the coefficients a, b of
-    x^{n+1}); returns det J at the centre."""
-    n0, n1, n2, n3 = nodes
+def centre_terms(a1, a2, b1, b2, F):
+    """The quad's nodal forces (f_x0 … f_x3, f_y0 … f_y3) from the points' sums F of
+    :func:`point_forces` (deviatoric fx, fy per node, the dilatation P and shear Q times b^c
+    with the coefficients a, b of x^{n+1})."""
     fx0, fx1, fx2, fx3, fy0, fy1, fy2, fy3, P, Q = F
-    detc = a1 * b2 - b1 * a2
-    inv = 1.0 / detc
+    inv = 1.0 / (a1 * b2 - b1 * a2)
     # b^c at the centre: ∂N/∂ξ = ¼ξ_I, ∂N/∂η = ¼η_I
     bx0 = 0.25 * (-b2 + b1) * inv
     bx1 = 0.25 * (b2 + b1) * inv
@@ -123,15 +121,25 @@ def centre_forces(f_int, nodes, a1, a2, b1, b2, F):
     by1 = 0.25 * (-a2 - a1) * inv
     by2 = 0.25 * (-a2 + a1) * inv
     by3 = 0.25 * (a2 + a1) * inv
-    f_int[n0, 0] += fx0 + P * bx0 + Q * by0
-    f_int[n0, 1] += fy0 + P * by0 + Q * bx0
-    f_int[n1, 0] += fx1 + P * bx1 + Q * by1
-    f_int[n1, 1] += fy1 + P * by1 + Q * bx1
-    f_int[n2, 0] += fx2 + P * bx2 + Q * by2
-    f_int[n2, 1] += fy2 + P * by2 + Q * bx2
-    f_int[n3, 0] += fx3 + P * bx3 + Q * by3
-    f_int[n3, 1] += fy3 + P * by3 + Q * bx3
-    return detc
+    return (fx0 + P * bx0 + Q * by0, fx1 + P * bx1 + Q * by1, fx2 + P * bx2 + Q * by2,
+            fx3 + P * bx3 + Q * by3, fy0 + P * by0 + Q * bx0, fy1 + P * by1 + Q * bx1,
+            fy2 + P * by2 + Q * bx2, fy3 + P * by3 + Q * bx3)
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def centre_forces(f_int, nodes, a1, a2, b1, b2, F):
+    """f_int += :func:`centre_terms` at ``nodes``; returns det J at the centre."""
+    n0, n1, n2, n3 = nodes
+    f = centre_terms(a1, a2, b1, b2, F)
+    f_int[n0, 0] += f[0]
+    f_int[n0, 1] += f[4]
+    f_int[n1, 0] += f[1]
+    f_int[n1, 1] += f[5]
+    f_int[n2, 0] += f[2]
+    f_int[n2, 1] += f[6]
+    f_int[n3, 0] += f[3]
+    f_int[n3, 1] += f[7]
+    return a1 * b2 - b1 * a2
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -170,26 +178,109 @@ def quad_elastic_energy(x, v, back, quad, mat, mtab, sig):
     return tot
 
 
-@nb.njit(cache=True, error_model="numpy")
-def quad_elements(fs, fm, mcon, law, dt, last):
-    """The quad element loop (module docstring) of one step, after the node update (x = x^{n+1},
-    v = v^{n+1/2}, f_int zeroed): the stresses and histories of every Gauss point, f_int^{n+1}.
-    Returns (bad, eel, dpl, dvi): the first inverted quad (−1: none), the elastic energy of σ^n on
-    x^n (``last`` only), the plastic and the viscous dissipation of the step.
+class QuadScratch(NamedTuple):
+    """The quad loop's work arrays, flat and per quad (allocated once per kernel call by
+    :func:`quad_scratch`): ``X`` (16 Nq) x_0 … x_3, y_0 … y_3 of x^{n+1}, then v_x, v_y of
+    v^{n+1/2}; ``T`` (16 Nq) each Gauss point's σ11, σ22, σ33, σ12 (row 4q + g at 4(4q + g));
+    ``A`` (4 Nq) each point's mid-step area ½(det J^{n+½} + det J^{n+1}); ``ok`` (Nq) whether
+    the quad's Jacobians are all positive; ``FQ`` (8 Nq) its nodal forces f_x0 … f_x3,
+    f_y0 … f_y3; ``lam``, ``mu`` (Nq) its Lamé constants."""
 
-    One pass per quad: the centre's gradient and spin (one rotation for the four points), then
-    at each point the deviatoric normal rate on the mid-step configuration, the stress, and its
-    share of the forces on x^{n+1} (:func:`quad_forces`' sums, with the same Jacobians)."""
-    x, v, sig, hist, f_int = fs.x, fs.v, fs.sig, fs.hist, fs.f_int
-    quad, mat, mtab = fm.quad, fm.mat, fm.mtab
-    half = 0.5 * dt
-    # the elastic energy of σ^n on x^n = x^{n+1} − dt v, before σ is updated
-    eel = quad_elastic_energy(x, v, dt, quad, mat, mtab, sig) if last else 0.0
-    dpl = 0.0
-    dvi = 0.0
+    X: np.ndarray
+    T: np.ndarray
+    A: np.ndarray
+    ok: np.ndarray
+    FQ: np.ndarray
+    lam: np.ndarray
+    mu: np.ndarray
+
+
+@nb.njit(cache=True)
+def quad_scratch(mat, mcon):
+    """The :class:`QuadScratch` of quads with material ids ``mat`` (λ, μ from ``mcon``)."""
+    nq = mat.shape[0]
+    lam = np.empty(nq)
+    mu = np.empty(nq)
+    for q in range(nq):
+        lam[q] = mcon[mat[q], K_LAM]
+        mu[q] = mcon[mat[q], K_MU]
+    return QuadScratch(np.empty(16 * nq), np.empty(16 * nq), np.empty(4 * nq),
+                       np.empty(nq, dtype=np.bool_), np.empty(8 * nq), lam, mu)
+
+
+@nb.njit(cache=True)
+def gather_quads(x, v, quad, X):
+    """X (:class:`QuadScratch`) from the nodes' x and v."""
     for q in range(quad.shape[0]):
-        (n0, n1, n2, n3, v0x, v0y, v1x, v1y, v2x, v2y, v3x, v3y,
-         x0, y0, x1, y1, x2, y2, x3, y3) = quad_gather(x, v, quad, q)
+        o = 16 * q
+        for i in range(4):
+            n = quad[q, i]
+            X[o + i] = x[n, 0]
+            X[o + 4 + i] = x[n, 1]
+            X[o + 8 + i] = v[n, 0]
+            X[o + 12 + i] = v[n, 1]
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def trial_point(s, o, mid, vel, rate, lam, mu, dt, xi, eta):
+    """Gauss point (ξ, η)'s trial stress (module docstring) from its σ^n at s[o … o + 3]:
+    (σ11, σ22, σ33, σ12, det J^{n+½}). ``mid`` = (a1, a2, a3, b1, b2, b3): the mid-step
+    configuration's coefficients; ``vel`` = (p1, p2, p3, q1, q2, q3): the velocities';
+    ``rate`` = (dil, g12, cc, ss, csn): the centre's dilatation rate, shear increment and
+    rotation."""
+    a1, a2, a3, b1, b2, b3 = mid
+    p1, p2, p3, q1, q2, q3 = vel
+    dil, g12, cc, ss, csn = rate
+    xx, xe, yx, ye, detm = jacobian(a1, a2, a3, b1, b2, b3, xi, eta)
+    # ∂v_x/∂x and ∂v_y/∂y at the point (gradient()'s first and second components)
+    inv = 1.0 / detm
+    l11 = ((p1 + p3 * eta) * ye - (p2 + p3 * xi) * yx) * inv
+    l22 = ((q2 + q3 * xi) * xx - (q1 + q3 * eta) * xe) * inv
+    dev = 0.5 * (l11 - l22)
+    d11 = (dev + dil) * dt
+    d22 = (dil - dev) * dt
+    r11, r22, r12 = rotate(s[o], s[o + 1], s[o + 3], cc, ss, csn)
+    t11, t22, t33, t12 = predictor(r11, r22, s[o + 2], r12, d11, d22, g12, lam, mu)
+    return t11, t22, t33, t12, detm
+
+
+@nb.njit(cache=True, inline="always")
+def store_point(T, A, o, r, t11, t22, t33, t12, detm, detn):
+    """Point row r's trial stress into T[o … o + 3], its mid-step area ½(detm + detn) into A[r];
+    whether both Jacobians are positive."""
+    T[o] = t11
+    T[o + 1] = t22
+    T[o + 2] = t33
+    T[o + 3] = t12
+    A[r] = 0.5 * (detm + detn)
+    return detm > 0.0 and detn > 0.0
+
+
+@nb.njit(cache=True, error_model="numpy")
+def trial_stresses(X, s, T, A, ok, lam, mu, dt):
+    """Every Gauss point's trial stress (rotated σ^n plus the elastic predictor, the module
+    docstring) into T, its mid-step area into A, each quad's Jacobian check into ok; s: σ^n
+    flat (16 Nq). Written without branches or calls over flat arrays: the loop runs four quads
+    at once in SIMD lanes (the LLVM options set at the top of this module)."""
+    half = 0.5 * dt
+    for q in range(ok.shape[0]):
+        o = 16 * q
+        x0 = X[o]
+        x1 = X[o + 1]
+        x2 = X[o + 2]
+        x3 = X[o + 3]
+        y0 = X[o + 4]
+        y1 = X[o + 5]
+        y2 = X[o + 6]
+        y3 = X[o + 7]
+        v0x = X[o + 8]
+        v1x = X[o + 9]
+        v2x = X[o + 10]
+        v3x = X[o + 11]
+        v0y = X[o + 12]
+        v1y = X[o + 13]
+        v2y = X[o + 14]
+        v3y = X[o + 15]
         # the mid-step configuration x − (dt/2) v and the velocity field's coefficients
         a1, a2, a3 = coefficients(x0 - half * v0x, x1 - half * v1x, x2 - half * v2x,
                                   x3 - half * v3x)
@@ -199,8 +290,6 @@ def quad_elements(fs, fm, mcon, law, dt, last):
         q1, q2, q3 = coefficients(v0y, v1y, v2y, v3y)
         # the centre: dilatation, shear and spin
         detc = a1 * b2 - b1 * a2
-        if not (detc > 0.0):
-            return q, eel, dpl, dvi
         L11, L12 = gradient(a1, a2, b1, b2, detc, p1, p2, p3, 0.0, 0.0)
         L21, L22 = gradient(a1, a2, b1, b2, detc, q1, q2, q3, 0.0, 0.0)
         dil = 0.5 * (L11 + L22)
@@ -209,42 +298,90 @@ def quad_elements(fs, fm, mcon, law, dt, last):
         # the new configuration x^{n+1}
         A1, A2, A3 = coefficients(x0, x1, x2, x3)
         B1, B2, B3 = coefficients(y0, y1, y2, y3)
-        k = mat[q]
-        lk = law[k]
-        lam = mcon[k, K_LAM]
-        mu = mcon[k, K_MU]
+        mid = (a1, a2, a3, b1, b2, b3)
+        vel = (p1, p2, p3, q1, q2, q3)
+        rate = (dil, g12, cc, ss, csn)
+        lk = lam[q]
+        mk = mu[q]
+        good = detc > 0.0
+        # the four points written out: a loop over them here would not run in SIMD lanes
+        t11, t22, t33, t12, detm = trial_point(s, o, mid, vel, rate, lk, mk, dt, -G, -G)
+        detn = jacobian(A1, A2, A3, B1, B2, B3, -G, -G)[4]
+        good &= store_point(T, A, o, 4 * q, t11, t22, t33, t12, detm, detn)
+        t11, t22, t33, t12, detm = trial_point(s, o + 4, mid, vel, rate, lk, mk, dt, G, -G)
+        detn = jacobian(A1, A2, A3, B1, B2, B3, G, -G)[4]
+        good &= store_point(T, A, o + 4, 4 * q + 1, t11, t22, t33, t12, detm, detn)
+        t11, t22, t33, t12, detm = trial_point(s, o + 8, mid, vel, rate, lk, mk, dt, G, G)
+        detn = jacobian(A1, A2, A3, B1, B2, B3, G, G)[4]
+        good &= store_point(T, A, o + 8, 4 * q + 2, t11, t22, t33, t12, detm, detn)
+        t11, t22, t33, t12, detm = trial_point(s, o + 12, mid, vel, rate, lk, mk, dt, -G, G)
+        detn = jacobian(A1, A2, A3, B1, B2, B3, -G, G)[4]
+        good &= store_point(T, A, o + 12, 4 * q + 3, t11, t22, t33, t12, detm, detn)
+        ok[q] = good
+
+
+@nb.njit(cache=True, inline="always")
+def point_share(F, T, o, A1, A2, A3, B1, B2, B3, xi, eta):
+    """:func:`point_forces` of the point with stress T[o … o + 3] on x^{n+1}."""
+    XX, XE, YX, YE, detn = jacobian(A1, A2, A3, B1, B2, B3, xi, eta)
+    return point_forces(F, T[o], T[o + 1], T[o + 3], detn, XX, XE, YX, YE, xi, eta)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def nodal_forces(X, T, s, FQ):
+    """Each quad's nodal forces on x^{n+1} from its points' stresses T into FQ, and T into σ
+    (s: flat, 16 Nq). Branch-free over flat arrays, as :func:`trial_stresses`."""
+    for q in range(FQ.shape[0] // 8):
+        o = 16 * q
+        A1, A2, A3 = coefficients(X[o], X[o + 1], X[o + 2], X[o + 3])
+        B1, B2, B3 = coefficients(X[o + 4], X[o + 5], X[o + 6], X[o + 7])
         F = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-        for g in range(4):
-            xi = XI_G[g]
-            eta = ETA_G[g]
-            r = 4 * q + g
-            xx, xe, yx, ye, detm = jacobian(a1, a2, a3, b1, b2, b3, xi, eta)
-            if not (detm > 0.0):
-                return q, eel, dpl, dvi
-            # ∂v_x/∂x and ∂v_y/∂y at the point (gradient()'s first and second components)
-            inv = 1.0 / detm
-            l11 = ((p1 + p3 * eta) * ye - (p2 + p3 * xi) * yx) * inv
-            l22 = ((q2 + q3 * xi) * xx - (q1 + q3 * eta) * xe) * inv
-            dev = 0.5 * (l11 - l22)
-            d11 = (dev + dil) * dt
-            d22 = (dil - dev) * dt
-            s11 = sig[r, 0]
-            s22 = sig[r, 1]
-            s33 = sig[r, 2]
-            s12 = sig[r, 3]
-            r11, r22, r12 = rotate(s11, s22, s12, cc, ss, csn)
-            t11, t22, t33, t12 = predictor(r11, r22, s33, r12, d11, d22, g12, lam, mu)
-            XX, XE, YX, YE, detn = jacobian(A1, A2, A3, B1, B2, B3, xi, eta)
-            if not (detn > 0.0):
-                return q, eel, dpl, dvi
-            # the law's return; A_g at the step's mid-point
-            t11, t22, t33, t12, w_pl, w_vi = C.law_update(lk, t11, t22, t33, t12, mtab, mcon, k,
-                                                          sig, hist, r, 0.5 * (detm + detn))
-            dvi += w_vi
-            dpl += w_pl
-            # the point's forces on x^{n+1}
-            F = point_forces(F, t11, t22, t12, detn, XX, XE, YX, YE, xi, eta)
-        centre_forces(f_int, (n0, n1, n2, n3), A1, A2, B1, B2, F)
+        F = point_share(F, T, o, A1, A2, A3, B1, B2, B3, -G, -G)
+        F = point_share(F, T, o + 4, A1, A2, A3, B1, B2, B3, G, -G)
+        F = point_share(F, T, o + 8, A1, A2, A3, B1, B2, B3, G, G)
+        F = point_share(F, T, o + 12, A1, A2, A3, B1, B2, B3, -G, G)
+        f = centre_terms(A1, A2, B1, B2, F)
+        for i in range(8):
+            FQ[8 * q + i] = f[i]
+        for j in range(16):
+            s[o + j] = T[o + j]
+
+
+@nb.njit(cache=True)
+def scatter_quads(f_int, quad, FQ):
+    """f_int += each quad's nodal forces FQ (in the order of the quads and their nodes)."""
+    for q in range(quad.shape[0]):
+        for i in range(4):
+            n = quad[q, i]
+            f_int[n, 0] += FQ[8 * q + i]
+            f_int[n, 1] += FQ[8 * q + 4 + i]
+
+
+@nb.njit(cache=True, error_model="numpy")
+def quad_elements(fs, fm, mcon, law, scr, dt, last):
+    """The quad element loop (module docstring) of one step, after the node update (x = x^{n+1},
+    v = v^{n+1/2}, f_int zeroed): the stresses and histories of every Gauss point, f_int^{n+1}.
+    Returns (bad, eel, dpl, dvi): the first inverted quad (−1: none; then σ and the histories
+    are left at t_n), the elastic energy of σ^n on x^n (``last`` only), the plastic and the
+    viscous dissipation of the step. ``scr``: :func:`quad_scratch`'s work arrays.
+
+    In passes over all quads, so that the arithmetic runs in SIMD lanes: the nodes gathered; each
+    point's trial stress (rotated σ^n and the elastic predictor, on the mid-step configuration)
+    and the Jacobian check; the laws' returns (points of laws that are not elastic only); the
+    nodal forces on x^{n+1} and σ^{n+1}; their sum into f_int."""
+    x, v, sig, hist, f_int = fs.x, fs.v, fs.sig, fs.hist, fs.f_int
+    quad, mat, mtab = fm.quad, fm.mat, fm.mtab
+    # the elastic energy of σ^n on x^n = x^{n+1} − dt v, before σ is updated
+    eel = quad_elastic_energy(x, v, dt, quad, mat, mtab, sig) if last else 0.0
+    s = sig.reshape(sig.size)
+    gather_quads(x, v, quad, scr.X)
+    trial_stresses(scr.X, s, scr.T, scr.A, scr.ok, scr.lam, scr.mu, dt)
+    for q in range(quad.shape[0]):
+        if not scr.ok[q]:
+            return q, eel, 0.0, 0.0
+    dpl, dvi = C.law_returns(scr.T, scr.A, hist, mat, law, mtab, mcon, 4)
+    nodal_forces(scr.X, scr.T, s, scr.FQ)
+    scatter_quads(f_int, quad, scr.FQ)
     return -1, eel, dpl, dvi
 
 

@@ -16,7 +16,7 @@ internal forces f_int^n = Σ_e A_e B_e^T σ_e^n:
    it yields (the foam's over-stress flow (3.9) by an implicit backward-Euler update) and updates
    the element's history; then f_int^{n+1} on x^{n+1} (the CST pieces: ``cst.py``). A quad mesh
    (``FEModelArrays.quad`` not empty) runs the selectively integrated quadrilateral's loop
-   instead, the same steps per Gauss point (``quad.py``).
+   instead, the same steps per Gauss point, in passes over all the quads (``quad.py``).
 
 Plane strain: ε_33 = 0 and σ_33 is kept (it enters the foam's yield of component 3 and the
 elastic energy). Stress components are stored as (σ_11, σ_22, σ_33, σ_12); the history's plastic
@@ -44,7 +44,9 @@ from .cst import (
     velocity_gradient,
 )
 from .mesh import Mesh
-from .quad import quad_critical_dt, quad_elastic_energy, quad_elements, quad_internal_forces
+from .quad import (
+    quad_critical_dt, quad_elastic_energy, quad_elements, quad_internal_forces, quad_scratch,
+)
 from .supports import Supports
 
 # accumulator slots (state.acc)
@@ -230,9 +232,10 @@ def _book(acc, eel, dpl, dvi, last):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _update_quads(fs, fm, mcon, law, dt, last):
-    """The quad element loop (quad.py) with the CST loop's booking; 1 on an inverted quad."""
-    bad, eel, dpl, dvi = quad_elements(fs, fm, mcon, law, dt, last)
+def _update_quads(fs, fm, mcon, law, scr, dt, last):
+    """The quad element loop (quad.py; ``scr`` its work arrays) with the CST loop's booking; 1 on
+    an inverted quad."""
+    bad, eel, dpl, dvi = quad_elements(fs, fm, mcon, law, scr, dt, last)
     acc = fs.acc
     if bad >= 0:
         acc[A_BAD] = bad
@@ -251,24 +254,39 @@ def _all_finite(x, acc):
     return 0
 
 
+@nb.njit(cache=True)
+def scratch(fm):
+    """The element loop's work arrays for many steps of the model ``fm``: quad.QuadScratch (empty
+    for a triangle mesh). Allocated once per kernel call, not per step."""
+    mcon, _ = C.constants(fm.mtab, 1.0)  # only λ and μ are read, and they do not depend on dt
+    return quad_scratch(fm.mat if fm.quad.shape[0] > 0 else fm.mat[:0], mcon)
+
+
 @nb.njit(cache=True, error_model="numpy")
-def advance(fs, fm, f_ext, dt, nsteps):
-    """Advance ``nsteps`` central-difference steps of the structure ``fs`` (:class:`FEArrays`)
-    on the model ``fm`` (:class:`FEModelArrays`) with external nodal forces ``f_ext`` held
-    fixed; returns 0, or 1 (NaN / inverted element, index in acc[A_BAD])."""
+def advance_with(fs, fm, f_ext, dt, nsteps, scr):
+    """:func:`advance` with the work arrays ``scr`` (:func:`scratch`) given: a kernel that runs
+    one structure step at a time (the coupled one) allocates them once."""
     mcon, law = C.constants(fm.mtab, dt)  # per material, once per call (not per step)
     quads = fm.quad.shape[0] > 0
     for step in range(nsteps):
         last = step == nsteps - 1
         _update_nodes(fs, fm, f_ext, dt, last)
         if quads:
-            if _update_quads(fs, fm, mcon, law, dt, last) != 0:
+            if _update_quads(fs, fm, mcon, law, scr, dt, last) != 0:
                 return 1
         elif _update_elements(fs, fm, mcon, law, dt, last) != 0:
             return 1
         fs.acc[A_STEPS] += 1.0
     # a NaN anywhere reaches the positions within a step or two; check them once per call
     return _all_finite(fs.x, fs.acc)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def advance(fs, fm, f_ext, dt, nsteps):
+    """Advance ``nsteps`` central-difference steps of the structure ``fs`` (:class:`FEArrays`)
+    on the model ``fm`` (:class:`FEModelArrays`) with external nodal forces ``f_ext`` held
+    fixed; returns 0, or 1 (NaN / inverted element, index in acc[A_BAD])."""
+    return advance_with(fs, fm, f_ext, dt, nsteps, scratch(fm))
 
 
 @nb.njit(cache=True)

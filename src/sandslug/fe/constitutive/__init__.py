@@ -44,7 +44,8 @@ law (module)              what
    and the ``flow`` return;
 2. register it below: import it, append it to :data:`LAWS`, and add its branch to
    :func:`prepare`, :func:`yields` and :func:`flow` (``if law == j2.LAW_ID: return j2.flow(...)``)
-   and, if ``CRUSHES``, to :func:`crushes`; widen ``layout.N_COLS`` only if its parameters do
+   and its loop to :func:`law_returns` (a copy of J2's with its own constant), and, if
+   ``CRUSHES``, to :func:`crushes`; widen ``layout.N_COLS`` only if its parameters do
    not fit;
 3. a material of the new kind then works in every scenario (block, plate, coupled): the mesh's
    material id picks it per element; test it in ``tests/test_fe_*.py``.
@@ -76,8 +77,8 @@ for _i, _law in enumerate(LAWS):
     assert _law.LAW_ID == _i, f"{_law.NAME}: LAW_ID {_law.LAW_ID} != its place {_i} in LAWS"
 
 __all__ = ["LAWS", "ELASTIC", "FOAM", "J2", "N_CON", "N_HIST", "BY_NAME", "constants", "yields",
-           "flow", "crushes", "elastic", "foam_overstress", "j2", "Material", "material", "table",
-           "RHO", "E", "NU", "KIND", "P0", "N_COLS"]
+           "flow", "law_returns", "crushes", "elastic", "foam_overstress", "j2", "Material",
+           "material", "table", "RHO", "E", "NU", "KIND", "P0", "N_COLS"]
 
 
 @nb.njit(cache=True, inline="always")
@@ -132,8 +133,9 @@ def flow(law, t11, t22, t33, t12, mtab, mcon, k, hist, e):
 def law_return(law, t11, t22, t33, t12, mtab, mcon, k, hist, row, vol):
     """The trial stress of row ``row`` (an element, or a quad's Gauss point) through its law:
     (σ11, σ22, σ33, σ12, plastic, viscous), the stress and the step's plastic (w_p − w_v) and
-    viscous (w_v) dissipation over the row's mid-step area ``vol`` (0 where it did not flow);
-    the one place both element loops book a law's dissipation. The elastic law returns at once
+    viscous (w_v) dissipation over the row's mid-step area ``vol`` (0 where it did not flow):
+    the CST loop's booking (through :func:`law_update`); the quad loop's, :func:`law_returns`,
+    does the same arithmetic in :func:`_book_row`. The elastic law returns at once
     (its trial stress is the answer): ~30 % of an elastic element's step otherwise."""
     if law == ELASTIC:
         return t11, t22, t33, t12, 0.0, 0.0
@@ -148,9 +150,59 @@ def law_return(law, t11, t22, t33, t12, mtab, mcon, k, hist, row, vol):
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
+def _book_row(T, A, o, r, t11, t22, t33, t12, wp, wv, flowed, dpl, dvi):
+    """A returned row's stress into T[o … o + 3] and its dissipation (over A[r]) onto (dpl, dvi),
+    as :func:`law_return` books it."""
+    T[o] = t11
+    T[o + 1] = t22
+    T[o + 2] = t33
+    T[o + 3] = t12
+    if flowed:
+        wp = wp * A[r]
+        wv = wv * A[r]
+        return dpl + (wp - wv), dvi + wv
+    return dpl, dvi
+
+
+@nb.njit(cache=True, error_model="numpy")
+def law_returns(T, A, hist, mat, law, mtab, mcon, per):
+    """:func:`law_return` of every row at once: element e (material ``mat[e]``) owns the ``per``
+    rows per·e … per·e + per − 1 (a quad's four Gauss points: per = 4), their trial stresses
+    T[4r … 4r + 3] (flat) returned in place, A[r] their mid-step areas; returns the plastic and
+    the viscous dissipation, added in row order (as law_return's, one row at a time).
+
+    Each law has a loop of its own that names it as a constant, so the compiler keeps only its
+    code there: a loop whose body may run any law's return, or one in a function that receives
+    the law as an argument, is 2–5 × slower (measured on a quad's four Gauss points)."""
+    dpl = 0.0
+    dvi = 0.0
+    for e in range(mat.shape[0]):
+        k = mat[e]
+        lk = law[k]
+        if lk == FOAM:
+            for r in range(per * e, per * e + per):
+                o = 4 * r
+                if yields(FOAM, T[o], T[o + 1], T[o + 2], T[o + 3], mtab, k, hist, r):
+                    t11, t22, t33, t12, wp, wv, flowed = flow(FOAM, T[o], T[o + 1], T[o + 2],
+                                                              T[o + 3], mtab, mcon, k, hist, r)
+                    dpl, dvi = _book_row(T, A, o, r, t11, t22, t33, t12, wp, wv, flowed, dpl,
+                                         dvi)
+        elif lk == J2:
+            for r in range(per * e, per * e + per):
+                o = 4 * r
+                if yields(J2, T[o], T[o + 1], T[o + 2], T[o + 3], mtab, k, hist, r):
+                    t11, t22, t33, t12, wp, wv, flowed = flow(J2, T[o], T[o + 1], T[o + 2],
+                                                              T[o + 3], mtab, mcon, k, hist, r)
+                    dpl, dvi = _book_row(T, A, o, r, t11, t22, t33, t12, wp, wv, flowed, dpl,
+                                         dvi)
+        # elastic: the trial stress is the answer
+    return dpl, dvi
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
 def law_update(law, t11, t22, t33, t12, mtab, mcon, k, sig, hist, row, vol):
-    """:func:`law_return`, the stress written to ``sig[row]`` too: either element loop's
-    constitutive update of one row (returns what law_return does)."""
+    """:func:`law_return`, the stress written to ``sig[row]`` too: the CST loop's constitutive
+    update of one row (returns what law_return does; the quad loop's is :func:`law_returns`)."""
     t11, t22, t33, t12, w_pl, w_vi = law_return(law, t11, t22, t33, t12, mtab, mcon, k, hist,
                                                 row, vol)
     sig[row, 0] = t11
