@@ -279,3 +279,38 @@ def test_checkpoint_arrays_round_trip_and_refuse_a_foreign_state():
     S.restore_arrays(S.init_state(model), legacy)
     with pytest.raises(SandslugError, match="start the run afresh"):
         S.restore_arrays(fresh, {**saved, "sig": saved["sig"][:-1]})
+
+
+def test_p_t_max_is_flagged_only_where_the_face_filters_the_load_for_over_a_fifth_of_tau():
+    """The face sheet's filter time on its core, m_f/(ρ_c c_p) with c_p the core's constrained
+    p-wave speed, is at most 0.09 τ for the paper's plates (whose p_t^max is the same on 40, 80
+    and 160 rows) and 0.44–3.4 τ for the design example's real cores (whose p_t^max moved by
+    2–7 % with the rows): only the second get the warning, and a design's answer stays final
+    with it."""
+    from sandslug.design.evaluate import final_but_for_end
+    from sandslug.scenarios.targets.plate import FILTER_RATIO_WARN, PT_MAX_WARNING
+
+    def ratio_closed_form(sp):
+        t, s = sp.target, sp.sand
+        d = t.plate(s)
+        nu, E = t.core_poisson, t.core_modulus
+        c_p = math.sqrt(E * (1 - nu) / ((1 + nu) * (1 - 2 * nu) * d.rho_c))
+        return d.m_f / (d.rho_c * c_p) / (s.eps_s * s.height / s.velocity)
+
+    for g in ("G-I", "G-II", "G-III", "G-IV"):
+        sp = load_preset(g)
+        r = sp.target.face_filter_ratio(sp.sand)
+        assert r == pytest.approx(ratio_closed_form(sp), rel=1e-12)
+        assert r < 0.095 and not any(PT_MAX_WARNING in w for w in sp.target.checks(sp.sand)), g
+    design = {"sand": {"height": 10e-3, "width": 10e-3}}
+    for core, h, c in (("hexweb-5052-6.1pcf", 0.71e-3, 58e-3), ("cymat-500", 1.08e-3, 42.4e-3),
+                       ("divinycell-h200", 1.26e-3, 58.7e-3)):
+        sp = with_overrides(load_preset("G-III"), {**design, "target": {
+            "core_material": core, "face_thickness": h, "core_thickness": c}})
+        r = sp.target.face_filter_ratio(sp.sand)
+        assert r == pytest.approx(ratio_closed_form(sp), rel=1e-12)
+        assert 0.44 < r < 3.5, (core, r)
+        (w,) = [w for w in sp.target.checks(sp.sand) if PT_MAX_WARNING in w]
+        assert f"{r:.2g} tau" in w
+        assert final_but_for_end({"complete": False, "warnings": [w]})
+    assert 0.095 < FILTER_RATIO_WARN < 0.44

@@ -27,6 +27,7 @@ from typing import Any, Callable
 
 from .. import io
 from ..errors import SandslugError
+from ..scenarios.targets.plate import PT_MAX_WARNING
 from ..spec import Spec
 from ..sweep import SUMMARY_VARS, point_key, run_point
 
@@ -85,10 +86,11 @@ def summary_values(summary: dict, spec: Spec) -> dict:
     return out
 
 
-# the warnings of :func:`sandslug.diagnostics.judge` that leave a design's answer final: the run
+# the warnings that leave a design's answer final: of :func:`sandslug.diagnostics.judge`, the run
 # ended at the design end (run.t_end_bar before simulate's default end) and the note on a
-# densified core (final but warned)
-_FINAL_WARNINGS = ("run.t_end_bar = ", "the core densified")
+# densified core (final but warned); of the plate's checks, p_t_max's mesh sensitivity (the
+# answer is I_t)
+_FINAL_WARNINGS = ("run.t_end_bar = ", "the core densified", PT_MAX_WARNING)
 
 
 def final_but_for_end(summary: dict) -> bool:

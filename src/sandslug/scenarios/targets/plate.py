@@ -48,6 +48,13 @@ MODULUS_WARNING = (
     "value); real foams and honeycombs below 500 kg/m³ have 0.1–1.5 GPa: give "
     "target.core_modulus, or target.core_material (see `sandslug materials`)")
 
+# p_t^max is mesh-sensitive where the face filters the load onto the core for longer than this
+# many τ (docs/validation_fe.md, "Dispersion": the design example's real cores, 0.44–3.4 τ, moved
+# it by 2–7 % with the rows; the paper's plates, at most 0.09 τ: 4.3683e7 Pa on 40, 80 and 160
+# rows of plate-pulse). Between 0.09 and 0.44 τ nothing was measured: 0.2 warns early.
+FILTER_RATIO_WARN = 0.2
+PT_MAX_WARNING = "p_t_max is mesh-sensitive"
+
 
 def _given(table: dict, keys) -> list[str]:
     return [k for k in keys if table.get(k) is not None]
@@ -281,17 +288,33 @@ class PlateTarget(FoamCore, StructureTarget):
                      eps_D=g.eps_D, rho_max=g.rho_max)
 
     def checks(self, sand) -> list[str]:
-        """A core mesh too coarse for the foam's shock width (Eq. 3.12)."""
+        """A core mesh too coarse for the foam's shock width (Eq. 3.12); a p_t^max that the
+        mesh moves (:meth:`face_filter_ratio` above :data:`FILTER_RATIO_WARN`)."""
         d = self.plate(sand)
+        out = []
         eta = self.core_viscosity_for(sand)
         l_shock = eta * self.eps_D / (d.rho_c * sand.velocity)  # Eq. (3.12)
         n_core = self.rows(sand)[0]
         h_el = d.c / n_core
         if l_shock < 2.0 * h_el:
-            return [f"the core's mesh (c/{n_core} = {h_el:.3g} m) is too coarse for its "
-                    f"shock width l = {l_shock:.3g} m (Eq. 3.12): use core_layers >= "
-                    f"{math.ceil(2.0 * d.c / l_shock)} to resolve it with 2 elements"]
-        return []
+            out.append(f"the core's mesh (c/{n_core} = {h_el:.3g} m) is too coarse for its "
+                       f"shock width l = {l_shock:.3g} m (Eq. 3.12): use core_layers >= "
+                       f"{math.ceil(2.0 * d.c / l_shock)} to resolve it with 2 elements")
+        ratio = self.face_filter_ratio(sand)
+        if ratio > FILTER_RATIO_WARN:
+            out.append(f"{PT_MAX_WARNING}: the face's filter time m_f/(rho_c c_p) is "
+                       f"{ratio:.2g} tau (the paper's plates: at most 0.09 tau). On such plates "
+                       "p_t_max, the first arrival of the core's elastic precursor at the "
+                       "foundation, moved by 2-7 % with the core's rows, and I_t, the stroke "
+                       "and eps_c by 0.1 % (docs/validation_fe.md): read p_t_max to +-7 %")
+        return out
+
+    def face_filter_ratio(self, sand) -> float:
+        """m_f/(ρ_c c_p) over τ: the face sheet's filter time on its core (:meth:`core_load_time`)
+        in units of the sand's load time τ = ε_s H/v_0."""
+        d = self.plate(sand)
+        c_p = M.p_wave_speed(self.materials(sand)[FOAM].row)
+        return d.m_f / (d.rho_c * c_p) / sand.pulse_duration
 
     def pulse_t_min(self, sand, transit: float) -> float:
         """The core's crush under the pulse, I_0/σ_c (docs/paper-notes.md §2), then transits."""
