@@ -44,8 +44,8 @@ law (module)              what
    and the ``flow`` return;
 2. register it below: import it, append it to :data:`LAWS`, and add its branch to
    :func:`prepare`, :func:`yields` and :func:`flow` (``if law == j2.LAW_ID: return j2.flow(...)``)
-   and its loop to :func:`law_returns` (a copy of J2's with its own constant), and, if
-   ``CRUSHES``, to :func:`crushes`; widen ``layout.N_COLS`` only if its parameters do
+   and, if ``CRUSHES``, to :func:`crushes` (:func:`law_returns` picks it up from
+   :data:`LAWS`); widen ``layout.N_COLS`` only if its parameters do
    not fit;
 3. a material of the new kind then works in every scenario (block, plate, coupled): the mesh's
    material id picks it per element; test it in ``tests/test_fe_*.py``.
@@ -59,6 +59,7 @@ from __future__ import annotations
 
 import numba as nb
 import numpy as np
+from numba import literal_unroll
 
 from . import elastic, foam_overstress, j2
 from .layout import (
@@ -72,13 +73,16 @@ J2 = j2.LAW_ID
 N_CON = max(K0 + law.N_CON for law in LAWS)
 N_HIST = max(N_EPS, max(law.N_HIST for law in LAWS))
 BY_NAME = {law.NAME: law for law in LAWS}
+# the laws whose trial stress may be returned (all but the elastic one): :func:`law_returns`
+# compiles its rows' loop once for each
+RETURNING = tuple(law.LAW_ID for law in LAWS if law is not elastic)
 
 for _i, _law in enumerate(LAWS):
     assert _law.LAW_ID == _i, f"{_law.NAME}: LAW_ID {_law.LAW_ID} != its place {_i} in LAWS"
 
-__all__ = ["LAWS", "ELASTIC", "FOAM", "J2", "N_CON", "N_HIST", "BY_NAME", "constants", "yields",
-           "flow", "law_returns", "crushes", "elastic", "foam_overstress", "j2", "Material",
-           "material", "table", "RHO", "E", "NU", "KIND", "P0", "N_COLS"]
+__all__ = ["LAWS", "ELASTIC", "FOAM", "J2", "N_CON", "N_HIST", "BY_NAME", "RETURNING", "constants",
+           "yields", "flow", "law_returns", "crushes", "elastic", "foam_overstress", "j2",
+           "Material", "material", "table", "RHO", "E", "NU", "KIND", "P0", "N_COLS"]
 
 
 @nb.njit(cache=True, inline="always")
@@ -171,31 +175,25 @@ def law_returns(T, A, hist, mat, law, mtab, mcon, per):
     T[4r … 4r + 3] (flat) returned in place, A[r] their mid-step areas; returns the plastic and
     the viscous dissipation, added in row order (as law_return's, one row at a time).
 
-    Each law has a loop of its own that names it as a constant, so the compiler keeps only its
-    code there: a loop whose body may run any law's return, or one in a function that receives
-    the law as an argument, is 2–5 × slower (measured on a quad's four Gauss points)."""
+    The rows' loop is compiled once per law of :data:`RETURNING`, with the law's id a constant
+    (``literal_unroll``), so the compiler keeps only that law's code in it: a loop whose body may
+    run any law's return, or a helper that receives the law as an argument, was measured 2–5 ×
+    slower on a quad's four Gauss points."""
     dpl = 0.0
     dvi = 0.0
     for e in range(mat.shape[0]):
         k = mat[e]
         lk = law[k]
-        if lk == FOAM:
-            for r in range(per * e, per * e + per):
-                o = 4 * r
-                if yields(FOAM, T[o], T[o + 1], T[o + 2], T[o + 3], mtab, k, hist, r):
-                    t11, t22, t33, t12, wp, wv, flowed = flow(FOAM, T[o], T[o + 1], T[o + 2],
-                                                              T[o + 3], mtab, mcon, k, hist, r)
-                    dpl, dvi = _book_row(T, A, o, r, t11, t22, t33, t12, wp, wv, flowed, dpl,
-                                         dvi)
-        elif lk == J2:
-            for r in range(per * e, per * e + per):
-                o = 4 * r
-                if yields(J2, T[o], T[o + 1], T[o + 2], T[o + 3], mtab, k, hist, r):
-                    t11, t22, t33, t12, wp, wv, flowed = flow(J2, T[o], T[o + 1], T[o + 2],
-                                                              T[o + 3], mtab, mcon, k, hist, r)
-                    dpl, dvi = _book_row(T, A, o, r, t11, t22, t33, t12, wp, wv, flowed, dpl,
-                                         dvi)
-        # elastic: the trial stress is the answer
+        for lid in literal_unroll(RETURNING):
+            if lk == lid:
+                for r in range(per * e, per * e + per):
+                    o = 4 * r
+                    if yields(lid, T[o], T[o + 1], T[o + 2], T[o + 3], mtab, k, hist, r):
+                        t11, t22, t33, t12, wp, wv, flowed = flow(lid, T[o], T[o + 1], T[o + 2],
+                                                                  T[o + 3], mtab, mcon, k, hist,
+                                                                  r)
+                        dpl, dvi = _book_row(T, A, o, r, t11, t22, t33, t12, wp, wv, flowed,
+                                             dpl, dvi)
     return dpl, dvi
 
 
