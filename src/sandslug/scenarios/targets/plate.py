@@ -260,8 +260,13 @@ class PlateTarget(FoamCore, StructureTarget):
         duration τ reaches it with its front ramped over τ and its tail stretched by m_f/Z
         (docs/validation_fe.md, "Dispersion": design plates' I_t, stroke and ε_c on 40 to 383
         core rows agree to 0.1 %)."""
+        return sand.pulse_duration + self.face_filter_time(sand, c_p)
+
+    def face_filter_time(self, sand, c_p: float) -> float:
+        """m_f/(ρ_c c_p): the time constant of the face sheet on its core of p-wave speed c_p
+        (:meth:`core_load_time`)."""
         d = self.plate(sand)
-        return sand.pulse_duration + d.m_f / (d.rho_c * c_p)
+        return d.m_f / (d.rho_c * c_p)
 
     def materials(self, sand) -> list[M.Material]:
         """The face sheet's steel and the core's foam (Eqs 3.5–3.12)."""
@@ -310,11 +315,9 @@ class PlateTarget(FoamCore, StructureTarget):
         return out
 
     def face_filter_ratio(self, sand) -> float:
-        """m_f/(ρ_c c_p) over τ: the face sheet's filter time on its core (:meth:`core_load_time`)
-        in units of the sand's load time τ = ε_s H/v_0."""
-        d = self.plate(sand)
+        """:meth:`face_filter_time` in units of the sand's load time τ = ε_s H/v_0."""
         c_p = M.p_wave_speed(self.materials(sand)[FOAM].row)
-        return d.m_f / (d.rho_c * c_p) / sand.pulse_duration
+        return self.face_filter_time(sand, c_p) / sand.pulse_duration
 
     def pulse_t_min(self, sand, transit: float) -> float:
         """The core's crush under the pulse, I_0/σ_c (docs/paper-notes.md §2), then transits."""
