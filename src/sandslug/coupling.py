@@ -36,6 +36,7 @@ from numba import njit
 
 from .dem.integrate import compute_forces, half_kick, kick_drift_rebuild
 from .dem.laws import normal_energy, normal_force, tangential_energy, tangential_force
+from .fe.constitutive import constants as fe_constants
 from .fe.solver import advance_with as fe_advance_with
 from .fe.solver import scratch as fe_scratch
 
@@ -230,11 +231,18 @@ def coupled_steps(nsteps, dt, dt_fe_first, d, p, walls, law, box, surf, fs, fm):
     damp = 0.0
     done = 0
     rc = 0
-    scr = fe_scratch(fm)  # the element loop's work arrays, once for the nsteps
+    # the FE laws' constants of the two step sizes (``law`` is the discs' contact law) and the
+    # element loop's work arrays, once for the nsteps (not per step)
+    mcon_first, fe_law = fe_constants(fm.mtab, dt_fe_first)
+    mcon, _ = fe_constants(fm.mtab, dt)
+    scr = fe_scratch(fm, mcon)
     for k in range(nsteps):
         p, rb = kick_drift_rebuild(d, p, walls, box, dt)
         rebuilds += rb
-        rc = fe_advance_with(fs, fm, surf.f_ext, dt_fe_first if k == 0 else dt, 1, scr)
+        if k == 0:
+            rc = fe_advance_with(fs, fm, surf.f_ext, dt_fe_first, 1, scr, mcon_first, fe_law)
+        else:
+            rc = fe_advance_with(fs, fm, surf.f_ext, dt, 1, scr, mcon, fe_law)
         compute_forces(d, p, walls, law, box, dt)
         surf.f_ext[:, :] = 0.0
         surface_forces(d, law, surf, fs.x, fs.v, dt)

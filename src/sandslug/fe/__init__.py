@@ -9,7 +9,8 @@ the mesh, materials and supports from one). Public API (see docs/theory/fe.md):
   :func:`j2`;
   supports as a per-node, per-dof mask: :func:`make_supports`, :class:`Supports` (``hold``);
 * the kernels (``solver.advance``, ``solver.critical_dt``; ``solver.advance_with`` with the
-  work arrays of ``solver.scratch`` for a caller that steps one step at a time) take
+  laws' constants and ``solver.scratch``'s work arrays made once, for a caller that steps one
+  step at a time) take
   :class:`arrays.FEArrays` and :class:`arrays.FEModelArrays`; the element loop's CST pieces are in ``cst.py``, the
   selectively integrated quadrilateral (``structured_mesh(..., element="quad")``) in ``quad.py``;
 * constitutive laws, one module each behind one interface, and how to add one:

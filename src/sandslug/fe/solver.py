@@ -255,18 +255,18 @@ def _all_finite(x, acc):
 
 
 @nb.njit(cache=True)
-def scratch(fm):
-    """The element loop's work arrays for many steps of the model ``fm``: quad.QuadScratch (empty
-    for a triangle mesh). Allocated once per kernel call, not per step."""
-    mcon, _ = C.constants(fm.mtab, 1.0)  # only λ and μ are read, and they do not depend on dt
+def scratch(fm, mcon):
+    """The element loop's work arrays for many steps of the model ``fm`` (``mcon``: its
+    :func:`constitutive.constants`): quad.QuadScratch (empty for a triangle mesh). Allocated once
+    per kernel call, not per step."""
     return quad_scratch(fm.mat if fm.quad.shape[0] > 0 else fm.mat[:0], mcon)
 
 
 @nb.njit(cache=True, error_model="numpy")
-def advance_with(fs, fm, f_ext, dt, nsteps, scr):
-    """:func:`advance` with the work arrays ``scr`` (:func:`scratch`) given: a kernel that runs
-    one structure step at a time (the coupled one) allocates them once."""
-    mcon, law = C.constants(fm.mtab, dt)  # per material, once per call (not per step)
+def advance_with(fs, fm, f_ext, dt, nsteps, scr, mcon, law):
+    """:func:`advance` with the work arrays ``scr`` (:func:`scratch`) and the laws' constants
+    ``mcon``, ``law`` of this dt (:func:`constitutive.constants`) given: a kernel that runs one
+    structure step at a time (the coupled one) makes them once, not per step."""
     quads = fm.quad.shape[0] > 0
     for step in range(nsteps):
         last = step == nsteps - 1
@@ -286,7 +286,8 @@ def advance(fs, fm, f_ext, dt, nsteps):
     """Advance ``nsteps`` central-difference steps of the structure ``fs`` (:class:`FEArrays`)
     on the model ``fm`` (:class:`FEModelArrays`) with external nodal forces ``f_ext`` held
     fixed; returns 0, or 1 (NaN / inverted element, index in acc[A_BAD])."""
-    return advance_with(fs, fm, f_ext, dt, nsteps, scratch(fm))
+    mcon, law = C.constants(fm.mtab, dt)  # per material, once per call (not per step)
+    return advance_with(fs, fm, f_ext, dt, nsteps, scratch(fm, mcon), mcon, law)
 
 
 @nb.njit(cache=True)
