@@ -32,7 +32,7 @@ import numpy as np  # noqa: E402
 
 from sandslug.fe import solver as S  # noqa: E402
 from sandslug.run import run  # noqa: E402
-from sandslug.scenarios.targets import build_model  # noqa: E402
+from sandslug.scenarios.model import build_model  # noqa: E402
 from sandslug.spec import load_preset, with_overrides  # noqa: E402
 
 

@@ -100,7 +100,7 @@ def main():
     out = {
         "benchmark": "coupled",
         "case": f"{a.preset} {a.attachment}, W = {spec.sand.width} m, default end",
-        "t_end_s": default_t_end(spec, st.model),
+        "t_end_s": default_t_end(spec),
         "wall_time_s": wall,
         "n_steps": res.info["n_steps"],
         "steps_per_s": res.info["n_steps"] / wall,

@@ -20,7 +20,7 @@ from sandslug.fe import solver as FS
 from sandslug.deflection import ringing_frequency
 from sandslug.lumped import beams as B
 from sandslug.run import run
-from sandslug.scenarios.targets import build_model
+from sandslug.scenarios.model import build_model
 
 E, NU, RHO = 210e9, 0.3, 8000.0
 

@@ -13,7 +13,7 @@ import pytest
 from sandslug.design import design_from_dict, run_design
 from sandslug.design.evaluate import final_but_for_end
 from sandslug.design.problem import END_PERIODS
-from sandslug.scenarios.targets import build_model, end_time, transit_time
+from sandslug.scenarios.model import end_time
 from sandslug.sweep import point_key
 
 TINY = {"base": "G-III", "fixed": {"sand.width": 1e-3},
@@ -31,9 +31,9 @@ def test_design_end_is_the_default_less_all_but_END_PERIODS_periods():
     d = design_from_dict({**TINY, "fixed": {"sand.width": 4e-3}})
     spec = d.spec_for({"target.sigma_bar": 0.4})
     run = d.seed_specs(spec)[0]
-    model = build_model(spec)
-    T = spec.target.fundamental_period(spec.sand, transit_time(model)) / spec.sand.time_unit
-    default = end_time(spec, "sand", model) / spec.sand.time_unit
+    T = (spec.target.fundamental_period(spec.sand, spec.target.transit_time(spec.sand))
+         / spec.sand.time_unit)
+    default = end_time(spec, "sand") / spec.sand.time_unit
     # run_end_bar keeps 6 significant digits: within 5e-6 relative
     assert run.run.t_end_bar == pytest.approx(default - (12 - END_PERIODS) * T, rel=5e-6)
     assert 0 < run.run.t_end_bar < default

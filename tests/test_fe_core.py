@@ -288,7 +288,7 @@ def test_p_t_max_is_flagged_only_where_the_face_filters_the_load_for_over_a_fift
     2–7 % with the rows): only the second get the warning, and a design's answer stays final
     with it."""
     from sandslug.design.evaluate import final_but_for_end
-    from sandslug.scenarios.targets.plate import FILTER_RATIO_WARN, PT_MAX_WARNING
+    from sandslug.targets.plate import FILTER_RATIO_WARN, PT_MAX_WARNING
 
     def ratio_closed_form(sp):
         t, s = sp.target, sp.sand

@@ -138,7 +138,7 @@ def _block(cbH, attachment, **target):
 
 def test_block_rows_follow_the_loading_time():
     from sandslug.fe.mesh import dispersion_rows
-    from sandslug.scenarios.targets import build_model
+    from sandslug.scenarios.model import build_model
 
     # thin blocks keep the paper's c_b/40; thick ones get rows from eps_s H / v_0 (the rows grow
     # as (c_b / (c_p tau))^1.5); the lateral size stays that of c_b/40 (one column at c_b/H = 50)

@@ -9,7 +9,7 @@ import pytest
 from sandslug import params as P
 from sandslug.errors import SpecError
 from sandslug.pipeline import build_spec
-from sandslug.scenarios.targets.plate import CoreModulusWarning
+from sandslug.targets.plate import CoreModulusWarning
 from sandslug.spec import (PRESET_NAMES, collision_time, damping_from_restitution, load_preset,
                            load_spec_file, spec_from_dict, with_overrides)
 
@@ -88,18 +88,29 @@ def test_unknown_preset():
         spec_from_dict({"base": "G-V"})
 
 
-# --- the [target] union: one model per kind (sandslug/scenarios/targets/) ------------------------
+# --- the [target] union: one model per kind (sandslug/targets/) ---------------------------------
 
 def test_every_kind_is_registered_with_its_own_fields():
-    from sandslug.scenarios import targets as T
+    import pkgutil
+
+    from sandslug import targets as T
     from sandslug.spec import TargetSpec
 
-    assert set(T.KINDS) == {"rigid", "block", "plate", "beam"}
+    # the shipped 2D kinds are there; any other module of the package adds its own (a new kind
+    # must not break these assertions: they take the kinds from the registry)
+    assert {"rigid", "block", "plate", "beam"} <= set(T.KINDS)
+    for kind, cls in T.TARGETS.items():
+        assert cls.model_fields["kind"].default == kind
+    modules = {m.name for m in pkgutil.iter_modules(T.__path__)
+               if not m.name.startswith("_") and m.name not in T._SHARED}
+    assert modules == {cls.__module__.rsplit(".", 1)[1] for cls in T.TARGETS.values()}
     assert set(T.TARGETS["rigid"].model_fields) == {"kind"}
     assert "cb_over_H" in T.TARGETS["block"].model_fields
     assert "cb_over_H" not in T.TARGETS["plate"].model_fields
-    assert T.structure_kinds() == ["beam", "block", "plate"]
-    assert T.kinds_with("sigma_bar") == ["plate"] and T.kinds_with("span") == ["beam"]
+    assert {"beam", "block", "plate"} <= set(T.structure_kinds())
+    assert "rigid" not in T.structure_kinds()
+    assert "plate" in T.kinds_with("sigma_bar") and "block" not in T.kinds_with("sigma_bar")
+    assert "beam" in T.kinds_with("span") and "plate" not in T.kinds_with("span")
     # every key some kind takes (docs, sweeps)
     assert {"kind", "attachment", "cb_over_H", "sigma_bar", "core_layers"} <= set(TargetSpec.model_fields)
     for name in PRESET_NAMES:
@@ -108,22 +119,27 @@ def test_every_kind_is_registered_with_its_own_fields():
 
 
 def test_wrong_key_names_the_nearest_key_of_that_kind():
+    from sandslug import targets as T
+
     with pytest.raises(SpecError, match=r"unknown key \[target\]\.sigma_barr.*did you mean 'sigma_bar'"):
         spec_from_dict({"base": "G-III", "target": {"sigma_barr": 0.3}})
     with pytest.raises(SpecError, match=r"\[target\]\.block_layer.*'block_layers'") as ei:
         spec_from_dict({"base": "block", "target": {"block_layer": 4}})
     assert "'plate'" not in str(ei.value)
     # a key of another kind says which kinds take it
-    with pytest.raises(SpecError, match=r"\[target\]\.attachment for kind 'rigid'.*block, plate"):
+    takes = ", ".join(T.kinds_with("attachment"))
+    with pytest.raises(SpecError, match=rf"\[target\]\.attachment for kind 'rigid'.*{takes}"):
         spec_from_dict({"base": "rigid", "target": {"attachment": "attached"}})
 
 
 @pytest.mark.parametrize("kind", ["beams", 3, True, [1]])
 def test_wrong_kind_lists_the_valid_kinds(kind):
+    from sandslug import targets as T
+
     with pytest.raises(SpecError) as ei:
         spec_from_dict({"base": "G-III", "target": {"kind": kind}})
     msg = str(ei.value)
-    assert "[target].kind" in msg and all(k in msg for k in ("rigid", "block", "plate", "beam"))
+    assert "[target].kind" in msg and all(k in msg for k in T.KINDS)
     assert "\n" not in msg
 
 
@@ -139,13 +155,16 @@ def test_changing_the_kind_keeps_only_the_keys_the_new_kind_takes():
 
 
 def test_command_line_options_apply_to_the_kinds_that_take_them():
+    from sandslug import targets as T
     from sandslug.pipeline import build_spec
 
     assert build_spec(None, "block", cb_over_H=2.0).target.block_thickness(
         load_preset("block").sand) == pytest.approx(20e-3)
-    with pytest.raises(SpecError, match=r"--cb-over-H applies to a block target, not 'plate'"):
+    cb = " or ".join(T.kinds_with("cb_over_H"))
+    with pytest.raises(SpecError, match=rf"--cb-over-H applies to a {cb} target, not 'plate'"):
         build_spec(None, "G-III", cb_over_H=2.0)
-    with pytest.raises(SpecError, match=r"--attachment applies to a beam or block or plate target, not 'rigid'"):
+    att = " or ".join(T.kinds_with("attachment"))
+    with pytest.raises(SpecError, match=rf"--attachment applies to a {att} target, not 'rigid'"):
         build_spec(None, "rigid", attachment="attached")
     assert build_spec(None, "G-II", attachment="attached").target.attachment == "attached"
 

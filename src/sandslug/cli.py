@@ -263,7 +263,7 @@ def simulate(
     sp = build_spec(spec_file, preset, attachment, t_end_bar, cb_over_H, frames, sets, t_end)
     with time_bar(sp.name) as cb:
         s = simulate_to(out, sp, overwrite, progress=cb)
-    typer.echo(console_line(s, core=sp.target.kind == "plate"))
+    typer.echo(console_line(s, core=sp.target.lumped_plate(sp.sand) is not None))
     shown = set(sp.target.checks(sp.sand))  # already printed as Python warnings
     for w in s.get("warnings", []):
         if w not in shown:

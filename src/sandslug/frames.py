@@ -7,22 +7,18 @@
 time series. ``DIR/frames/frame_KKKK.png`` is the picture. docs/outputs.md lists every field with
 its unit. Coordinates are in m, in the x_1–x_2 plane of the 2D (plane-strain) model.
 
-The undeformed mesh (for displacements) and the material ids come from the run's spec (given, or
-``DIR/spec.json``), whose target builds the same mesh as the run.
+The undeformed mesh (for displacements) and the material ids come with each frame, from the
+model the run's scenario built (:class:`sandslug.result.Frame` ``reference``, ``cell_material``).
 """
 
 from __future__ import annotations
 
-import json
-import warnings
 from pathlib import Path
 
 import numpy as np
 
 from .io import atomic_path, write_text
 from .result import Frame
-from .scenarios.targets import build_model
-from .spec import spec_from_dict
 
 
 def _write_vtu(path: Path, points: np.ndarray, cells, point_data: dict, cell_data: dict) -> None:
@@ -41,31 +37,10 @@ def _pvd(path: Path, entries: list[tuple[float, str]]) -> None:
                f"  <Collection>\n{rows}\n  </Collection>\n</VTKFile>\n")
 
 
-def reference_mesh(spec):
-    """(undeformed node coordinates (Nn, 2), material id per element (Ne,)) of the spec's FE
-    structure; None for a target without one."""
-    if spec is None or not spec.target.has_structure:
-        return None
-    mesh = build_model(spec).mesh
-    return mesh.x.copy(), np.asarray(mesh.mat, dtype=np.int32)
-
-
-def _spec_of(out: Path):
-    """The run folder's spec.json as a Spec (None where there is none)."""
-    p = out / "spec.json"
-    if not p.exists():
-        return None
-    with warnings.catch_warnings():  # its warnings were given when the run began
-        warnings.simplefilter("ignore")
-        return spec_from_dict(json.loads(p.read_text()), source=str(p))
-
-
 class FrameWriter:
-    """A ``frame_sink`` for :func:`sandslug.driver.drive`: writes each frame as it comes.
+    """A ``frame_sink`` for :func:`sandslug.driver.drive`: writes each frame as it comes."""
 
-    ``spec``: the run's (default: ``out/spec.json``), for the displacements and material ids."""
-
-    def __init__(self, out: str | Path, time_unit: float, png: bool = True, spec=None):
+    def __init__(self, out: str | Path, time_unit: float, png: bool = True):
         self.dir = Path(out) / "frames"
         self.dir.mkdir(parents=True, exist_ok=True)
         self.time_unit = time_unit
@@ -73,7 +48,6 @@ class FrameWriter:
         self.discs: list[tuple[float, str]] = []
         self.mesh: list[tuple[float, str]] = []
         self.files: list[Path] = []
-        self.reference = reference_mesh(spec if spec is not None else _spec_of(Path(out)))
 
     def restore_index(self) -> None:
         """Re-read discs.pvd / mesh.pvd (a resumed run appends to them)."""
@@ -103,13 +77,13 @@ class FrameWriter:
                 nv[:, :2] = fr.node_v
                 pdata["velocity"] = nv
             cdata = {k2: [np.asarray(v)] for k2, v in fr.cell_data.items()}
-            ref = self.reference
             kind, conn = fr.cells()
-            if ref is not None and ref[0].shape == fr.nodes.shape and len(ref[1]) == len(conn):
+            if fr.reference is not None:
                 u = np.zeros((len(fr.nodes), 3))
-                u[:, :2] = fr.nodes - ref[0]
+                u[:, :2] = fr.nodes - fr.reference
                 pdata["displacement"] = u
-                cdata["material"] = [ref[1]]
+            if fr.cell_material is not None:
+                cdata["material"] = [fr.cell_material]
             _write_vtu(self.dir / name, fr.nodes, [(kind, conn)], pdata, cdata)
             self.mesh.append((fr.t, name))
             _pvd(self.dir / "mesh.pvd", self.mesh)
@@ -183,7 +157,7 @@ def snapshot_png(fr: Frame, path: Path, time_unit: float, field: str | None = No
 
 def write_frames(out: str | Path, spec, frames: list[Frame]) -> list[Path]:
     """Write frames collected in memory (engines that do not stream them)."""
-    w = FrameWriter(out, spec.target.scales(spec.sand).time_unit, spec=spec)
+    w = FrameWriter(out, spec.target.scales(spec.sand).time_unit)
     for k, fr in enumerate(frames):
         w(fr, k)
     return w.files

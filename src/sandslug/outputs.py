@@ -14,8 +14,6 @@ from pathlib import Path
 from . import diagnostics, io, plots
 from .deflection import deflection_summary
 from .result import SimResult
-from .scenarios.pulse import default_pulse_end
-from .scenarios.targets import build_model
 from .spec import Spec
 
 HISTORY_FIRST = ["t", "t_bar", "p_f", "p_t", "p_f_bar", "p_t_bar", "I_t", "I_t_over_I0", "eps_c"]
@@ -162,7 +160,7 @@ def cf_units(unit: str) -> str:
 
 def scales(spec: Spec) -> tuple[float, float, float, float | None]:
     """(p_0, I_0, H/v_0, ε_D or None) of a spec: its target's
-    (:meth:`sandslug.scenarios.targets.base.Target.scales`)."""
+    (:meth:`sandslug.targets.base.Target.scales`)."""
     return spec.target.scales(spec.sand)
 
 
@@ -175,29 +173,10 @@ def history_columns(spec: Spec, result: SimResult) -> tuple[dict, list[str]]:
 
 
 def default_end(spec: Spec) -> float:
-    """The end time (s) the scenario of ``spec`` takes without ``run.t_end_bar`` or ``run.t_end``."""
-    t = spec.target
-    if not t.has_structure:
-        return t.default_t_end(spec.sand, spec.run.load)
-    model = build_model(spec)
-    if spec.run.load == "pulse":
-        return default_pulse_end(spec, model)
-    return t.default_t_end(spec.sand, spec.run.load, model)
-
-
-def _hardening(target) -> str:
-    """Names the key a densified core's answer depends on, with its value."""
-    given = getattr(target, "hardening_modulus", None)
-    if given is not None:
-        return f"target.hardening_modulus = {given:.4g} Pa (E_t, the core's tangent beyond eps_D)"
-    value = target.hardening_modulus_value() if hasattr(target, "hardening_modulus_value") else None
-    if value is None:
-        return "target.hardening_modulus"
-    if value == float("inf"):
-        return ("target.hardening_modulus (not given: the core locks up elastically at eps_D, "
-                "docs/paper-notes.md C10)")
-    return (f"target.hardening_modulus (not given: E_t = {value:.4g} Pa, "
-            "docs/paper-notes.md C10)")
+    """The end time (s) the scenario of ``spec`` takes without ``run.t_end_bar`` or ``run.t_end``:
+    its target's (:meth:`sandslug.targets.base.Target.default_t_end`, from the target's layers
+    and materials: no model is built)."""
+    return spec.target.default_t_end(spec.sand, spec.run.load)
 
 
 def expected(spec: Spec, lumped=None) -> diagnostics.Expected:
@@ -226,7 +205,7 @@ def expected(spec: Spec, lumped=None) -> diagnostics.Expected:
         time_unit=tu, I0=I0, t_load_bar=t_load, load_why=why, t_end_asked_bar=asked,
         t_end_given=given,
         t_end_default_bar=default_end(spec) / tu if asked is not None else None,
-        eps_D=eps_D, hardening=_hardening(target) if eps_D else None,
+        eps_D=eps_D, hardening=target.hardening_note() if eps_D else None,
         structure=target.has_structure)
 
 

@@ -26,7 +26,7 @@ from .lumped.fastmap import default_axes
 from .outputs import write_run
 from .result import Progress, SimResult
 from .run import run
-from .scenarios.targets import option_override
+from .targets import option_override
 
 
 def parse_set(items: List[str]) -> dict:

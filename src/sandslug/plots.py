@@ -16,6 +16,9 @@ import numpy as np  # noqa: E402
 from .io import savefig  # noqa: E402
 
 
+# the regimes I–IV of Fig. 5 as every regime map colours them (studies/, design/)
+REGIME_COLOURS = ["#f4c7a1", "#f7e7a6", "#bcd9ea", "#d6d6d6"]  # I, II, III, IV
+
 # legends beside the panels, never over the curves
 OUTSIDE = {"fontsize": 8, "loc": "upper left", "bbox_to_anchor": (1.01, 1.0), "borderaxespad": 0.0,
            "frameon": False}

@@ -29,6 +29,9 @@ class Frame:
     triangles: Optional[np.ndarray] = None  # (Ne, 3) int
     cell_data: dict = field(default_factory=dict)  # name -> (Ne,) or (Ne, k) arrays
     quads: Optional[np.ndarray] = None  # (Nq, 4) int, a quadrilateral mesh (then no triangles)
+    # the structure the scenario built: its undeformed nodes (Nn, 2) and a material id per cell
+    reference: Optional[np.ndarray] = None
+    cell_material: Optional[np.ndarray] = None
 
     def cells(self) -> tuple[str, np.ndarray]:
         """(VTK cell type, connectivity) of the structure's mesh."""

@@ -12,10 +12,11 @@ from .checks import check_run
 from .result import Progress, SimResult
 from .scenarios.coupled import run_coupled
 from .scenarios.impulse import run_impulse
-from .scenarios.pulse import build_model, run_pulse_model
+from .scenarios.model import build_model
+from .scenarios.pulse import run_pulse_model
 from .scenarios.rigid import run_rigid_target
-from .scenarios.targets import require_structure
 from .spec import Spec
+from .targets import require_structure
 
 
 def run(spec: Spec, progress: Progress = None, out=None, frame_sink=None,

@@ -4,17 +4,17 @@ A spec has three sections, ``[sand]``, ``[target]`` and ``[run]``, and an option
 ``base = "PRESET"`` that starts from a shipped preset (``sandslug/presets/*.toml``) and overrides
 it key by key. Unknown keys are errors that name the nearest valid key. All values are SI.
 
-``[target]`` is one of the kinds of :mod:`sandslug.scenarios.targets` (one module per kind, each
+``[target]`` is one of the kinds of :mod:`sandslug.targets` (one module per kind, each
 owning its fields), chosen by ``kind``; a spec that changes the kind of its base keeps only the
 base's keys the new kind also takes. The plate of a ``target.kind = "plate"`` spec is given
 either by the paper's groups (``sigma_bar``, ``H_bar``, ``psi``, ``m_bar``; with the sand's
 height, density and velocity they fix every dimension, see
-:meth:`sandslug.scenarios.targets.plate.PlateTarget.plate`) or by its dimensional values, where
+:meth:`sandslug.targets.plate.PlateTarget.plate`) or by its dimensional values, where
 ``core_material`` names a core of the library (:mod:`sandslug.library.cores`).
 
 Layers: the base preset, the spec file, then the command line (``--set`` and the options, one
 layer). A layer that gives a plate's dimensions replaces the groups below it and the other way
-round (:meth:`~sandslug.scenarios.targets.plate.PlateTarget.rebase`); one layer giving both is an
+round (:meth:`~sandslug.targets.plate.PlateTarget.rebase`); one layer giving both is an
 error.
 """
 
@@ -34,10 +34,10 @@ from . import params as P
 from .dem.laws.hooke import (collision_time, damping_from_restitution,  # noqa: F401
                              default_stiffness, stiffness_from_collision_time)
 from .errors import SpecError
-from .scenarios import targets as T
-from .scenarios.targets.base import Section as _Section
-from .scenarios.targets.base import finite, non_negative, positive
-from .scenarios.targets.rigid import RigidTarget
+from . import targets as T
+from .targets.base import Section as _Section
+from .targets.base import finite, non_negative, positive
+from .targets.rigid import RigidTarget
 
 # the shipped presets in the order messages list them; any other presets/*.toml follows
 _PRESET_ORDER = ("rigid", "block", "block-pulse", "plate-pulse", "G-I", "G-II", "G-III", "G-IV")
@@ -166,7 +166,7 @@ class SandSpec(_Section):
 
 class TargetSpec:
     """``[target]``: what the slug hits, one of the registered kinds (rigid, block, plate, …;
-    :mod:`sandslug.scenarios.targets`), a pydantic union discriminated on ``kind`` (default
+    :mod:`sandslug.targets`), a pydantic union discriminated on ``kind`` (default
     "rigid"). As an annotation it validates to that kind's model; ``TargetSpec.model_fields``
     holds every key some kind takes (docs, sweeps)."""
 
@@ -328,7 +328,7 @@ def _merge_spec(base: dict, over: dict) -> dict:
     """``over`` (a layer: a spec file on its ``base``, or the command line's overrides) on
     ``base`` key by key. Where ``over`` changes the target's kind, only the keys of ``base``'s
     ``[target]`` that the new kind takes are kept; where it keeps the kind, the kind's
-    :meth:`~sandslug.scenarios.targets.base.Target.rebase` lets ``over``'s keys replace an
+    :meth:`~sandslug.targets.base.Target.rebase` lets ``over``'s keys replace an
     alternative set of ``base``'s (a plate's dimensions replace its groups and vice versa)."""
     bt, ot = base.get("target"), over.get("target")
     if isinstance(bt, dict) and isinstance(ot, dict):

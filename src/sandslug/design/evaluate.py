@@ -27,7 +27,7 @@ from typing import Any, Callable
 
 from .. import io
 from ..errors import SandslugError
-from ..scenarios.targets.plate import PT_MAX_WARNING
+from ..targets.plate import PT_MAX_WARNING
 from ..spec import Spec
 from ..sweep import SUMMARY_VARS, point_key, run_point
 
@@ -77,9 +77,9 @@ def summary_values(summary: dict, spec: Spec) -> dict:
         if m is not None:
             out["areal_mass"] = m
     if "stroke_max" not in out and "eps_c_max" in out:
-        c = core_thickness(spec)
-        if c is not None:
-            out["stroke_max"] = out["eps_c_max"] * c
+        stroke = target.stroke(sand, out["eps_c_max"])
+        if stroke is not None:
+            out["stroke_max"] = stroke
     reg = summary.get("regime")
     out["regime"] = reg if isinstance(reg, str) else None
     out["complete"] = final_but_for_end(summary)
@@ -104,21 +104,10 @@ def final_but_for_end(summary: dict) -> bool:
 
 
 def areal_mass(spec: Spec) -> float | None:
-    """Mass of the structure per unit area of face (kg/m²): the target's own (issue 11), or for
-    a plate m_f + ρ_c c (face sheet and core); None for a target without a structure."""
-    fn = getattr(spec.target, "areal_mass", None)
-    if fn is not None:
-        return fn(spec.sand)
-    if getattr(spec.target, "kind", None) == "plate":
-        d = spec.target.plate(spec.sand)
-        return d.m_f + d.rho_c * d.c
-    return None
-
-
-def core_thickness(spec: Spec) -> float | None:
-    if getattr(spec.target, "kind", None) == "plate":
-        return spec.target.plate(spec.sand).c
-    return None
+    """Mass of the structure per unit area of face (kg/m²): the target's own
+    (:meth:`sandslug.targets.base.Target.areal_mass`; a plate's m_f + ρ_c c); None for a target
+    without a structure."""
+    return spec.target.areal_mass(spec.sand)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -38,7 +38,6 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import SpecError
-from ..scenarios.targets import StructureTarget, build_model, transit_time
 from ..seeds import seed_specs
 from ..spec import RunSpec, SandSpec, Spec, load_preset, load_spec_file, read_toml, with_overrides
 from .evaluate import KNOWN_KEYS
@@ -185,12 +184,11 @@ class Design:
         off the foundation soon after the load: I_t is constant from then on, and the runs to
         the default end spent 75–85 % of their steps on that plateau (docs/howto/design.md)."""
         if (self.search.end != "final" or spec.run.t_end_bar is not None
-                or spec.run.load != "sand" or not isinstance(spec.target, StructureTarget)):
+                or spec.run.load != "sand" or not spec.target.has_structure):
             return None
-        model = build_model(spec)
         sand = spec.sand
-        default = spec.target.default_t_end(sand, "sand", model)
-        T = spec.target.fundamental_period(sand, transit_time(model))
+        default = spec.target.default_t_end(sand, "sand")
+        T = spec.target.fundamental_period(sand, spec.target.transit_time(sand))
         t_end = default - (12.0 - END_PERIODS) * T  # = t_load + END_PERIODS T
         if not (t_end > 0.0) or t_end >= default:
             return None

@@ -20,7 +20,7 @@ from .. import io  # noqa: E402
 from ..diagnostics import smooth  # noqa: E402
 from ..errors import SandslugError  # noqa: E402
 from ..lumped import regime_map  # noqa: E402
-from ..studies.regime_maps import REGIME_COLOURS  # noqa: E402
+from ..plots import REGIME_COLOURS  # noqa: E402
 from .outputs import columns, read_history_csv  # noqa: E402
 from .problem import Design  # noqa: E402
 
@@ -129,9 +129,10 @@ def design_groups(design: Design, rs: list[dict]) -> list[dict]:
             sp = design.spec_for({v.name: r[v.name] for v in design.variables})
         except SandslugError:
             continue
-        if getattr(sp.target, "kind", None) != "plate":
+        d = sp.target.lumped_plate(sp.sand)
+        if d is None:
             return []
-        g = sp.target.plate(sp.sand).groups()
+        g = d.groups()
         out.append({"row": r, "H_bar": g.H_bar, "sigma_bar": g.sigma_bar, "psi": g.psi,
                     "m_bar": g.m_bar, "rho_bar": g.rho_bar, "eps_D": g.eps_D,
                     "rho_max": g.rho_max})

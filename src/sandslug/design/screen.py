@@ -58,10 +58,7 @@ def exact_values(spec: Spec) -> dict:
 def _problem(spec: Spec):
     """The plate's lumped problem in SI (:class:`sandslug.params.Dimensional`); None where the
     target is not a plate."""
-    t = spec.target
-    if getattr(t, "kind", None) != "plate":
-        return None
-    return t.plate(spec.sand)
+    return spec.target.lumped_plate(spec.sand)
 
 
 def _solve(d, c=None, sigma_c=None):

@@ -51,11 +51,14 @@ def dispersion_rows(thickness: float, wave_speed: float, t_load: float,
 
 @dataclass(frozen=True)
 class Layer:
-    """One layer of the stack: thickness (m), rows of quads through it, material id."""
+    """One layer of the stack: thickness (m), rows of quads through it, material id, and its
+    role in the structure ("core", "face", "back_face" …: what code asks for by name instead
+    of by position; "" where none is needed)."""
 
     thickness: float
     rows: int
     material: int
+    role: str = ""
 
 
 @dataclass
@@ -90,6 +93,17 @@ class Mesh:
     @property
     def n_nodes(self) -> int:
         return self.x.shape[0]
+
+    def layer_bounds(self, role: str) -> tuple[np.ndarray, np.ndarray] | None:
+        """(the nodes under, the nodes over) the layer of ``role`` (:class:`Layer`): the bottom
+        nodes or the interface below it, the interface above it or the top nodes; None where
+        no layer has that role."""
+        roles = [ly.role for ly in self.layers]
+        if role not in roles:
+            return None
+        i = roles.index(role)
+        bounds = [self.bottom_nodes, *self.interfaces, self.top_nodes]
+        return bounds[i], bounds[i + 1]
 
     @property
     def is_quad(self) -> bool:

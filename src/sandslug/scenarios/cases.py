@@ -14,7 +14,7 @@ from ..fe.mesh import Layer, structured_mesh
 from ..fe.supports import make_supports
 from ..spec import load_preset, with_overrides
 from .pulse import run_pulse_model
-from .targets import build_model
+from .model import build_model
 
 
 def block_spec(cb_over_H: float, attachment: str = "attached", layers: int = 40, **run):

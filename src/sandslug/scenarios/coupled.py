@@ -45,9 +45,9 @@ from ..dem.blowup import check_discs
 from ..dem.state import DemSystem, check_checkpoint_layout
 from ..errors import BlowUpError, SandslugError
 from ..fe import solver as S
-from .impulse import beam_probes
-from .pulse import core_compression, core_rows, fe_frame
-from .targets import build_model, end_time, require_structure, transit_time
+from ..targets import require_structure
+from .model import build_model, end_time
+from .pulse import core_rows, fe_frame
 from ..result import Frame, Progress, SimResult
 from ..spec import Spec
 
@@ -61,11 +61,11 @@ _SCALARS = ("t", "n_steps", "detached", "t_detached", "max_mom_err", "damping_wo
             "dt_first", "dt_min", "dt_kick")
 
 
-def default_t_end(spec: Spec, model: S.FEModel) -> float:
+def default_t_end(spec: Spec) -> float:
     """Long enough for the loading, the core's crush, the sand's rebound, then ≥ 10 periods of
     the structure's fundamental oscillation (4 transits, fixed–free) for I_t^avg
-    (:meth:`sandslug.scenarios.targets.structure.StructureTarget.default_t_end`)."""
-    return spec.target.default_t_end(spec.sand, "sand", model)
+    (:meth:`sandslug.targets.structure.StructureTarget.default_t_end`)."""
+    return spec.target.default_t_end(spec.sand, "sand")
 
 
 class CoupledStepper:
@@ -102,11 +102,8 @@ class CoupledStepper:
         self.dt_min = self.dt
         self.dt_first = self.dt
         self.dt_kick = self.dt
-        cm = contact_model(sand)
-        self.cm = cm
-        self.mu_w = cm.wall_friction  # discs against the plate
-        self.dem = DemSystem(x=slug.x, v=slug.v, r=slug.r, m=slug.m, model=cm, dt=self.dt,
-                             width=sand.width, lateral=target.disc_lateral(sand),
+        self.dem = DemSystem(x=slug.x, v=slug.v, r=slug.r, m=slug.m, model=contact_model(sand),
+                             dt=self.dt, width=sand.width, lateral=target.disc_lateral(sand),
                              has_target=False)
         self.xs_hist = np.zeros(self.dem.n)
         self.f_ext = np.zeros((mesh.n_nodes, 2))
@@ -117,7 +114,7 @@ class CoupledStepper:
         self.t_detached = math.nan
         self.P0 = float(self.dem.momentum()[1])
         self.E0 = float(sum(self.dem.kinetic_energy()))
-        self.transit = transit_time(self.model)
+        self.transit = target.transit_time(sand)
         self.unattached = spec.target.attachment == "unattached"
         self.foam = spec.target.core_elements(mesh)
         self.rows = None  # the core's rows from the face (a plate): its face and rear rows' crush
@@ -299,7 +296,7 @@ class CoupledStepper:
             "p_f": -self.cout[C.OUT_F2] / W if not self.detached else 0.0,  # Eq. (3.15)
             "p_t": p_t,
             "I_t": I_t,  # Eq. (3.16)
-            "eps_c": core_compression(self.model, fe),
+            "eps_c": self.target.core_compression(self.model.mesh, fe.x),
             "eps_c_plastic": self.permanent_compression(),
             "momentum_discs": -P_d / W,
             "momentum_structure": -P_s / W,
@@ -317,7 +314,7 @@ class CoupledStepper:
             "contact_dissipation": (self.E0 - known) / W,
             "face_velocity": float(fe.v[self.top, 1].mean()),
             "lifted_off": float(self.unattached and fe.x[self.model.mesh.bottom_nodes, 1].min() > 0),
-            **beam_probes(self.target, self.model.mesh, fe.x0, fe.x),
+            **self.target.probe_values(self.model.mesh, fe.x),
         }
         if self.rows is not None:  # where a plastic shock starts (§2.1.1), where it ends (event i)
             rc = self.row_compression()
@@ -466,7 +463,7 @@ def run_coupled(spec: Spec, progress: Progress = None, out: Path | None = None,
     from ..driver import run_spec_stepper
 
     st = CoupledStepper(spec)
-    t_end = end_time(spec, "sand", st.model)
+    t_end = end_time(spec, "sand")
     sample_dt = spec.run.sample_interval(t_end, st.dt, adaptive=True)
     res = run_spec_stepper(st, spec, t_end, sample_dt, progress, out, frame_sink, resume)
     res.info["t_end"] = t_end

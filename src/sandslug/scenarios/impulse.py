@@ -9,7 +9,7 @@ per-metre-of-depth values by the span ℓ):
   ``p_t`` its rate, ``p_f`` = 0 (no load on the face), ``P_s`` the beam's momentum in −x_2;
 * ``w_mid``, ``w_front`` the mid-span deflections of the back and front faces (m, positive in
   −x_2, away from the load), ``core_crush_mid`` = w_front − w_mid and ``eps_c`` = it over c for a
-  sandwich (:func:`beam_probes`);
+  sandwich (the target's ``probe_values`` and ``core_compression``);
 * the energies of :func:`sandslug.fe.solver.energies`; ``momentum_error``: |P_s + I_t − P_0|/P_0.
 """
 
@@ -22,20 +22,9 @@ import numpy as np
 from ..errors import SpecError
 from ..fe import solver as S
 from ..result import Progress, SimResult
+from ..targets import require_structure
+from .model import build_model, end_time
 from .pulse import _COLS, FEStepper, fe_run_info, resolve_dt
-from .targets import build_model, end_time, require_structure
-
-
-def beam_probes(target, mesh, x0: np.ndarray, x: np.ndarray) -> dict:
-    """The target's displacement probes (``target.probes(mesh)``: name → node): w = −Δx_2 of the
-    node; with both faces probed, ``core_crush_mid`` = w_front − w_mid and, for a core,
-    ``eps_c`` = it over the core thickness."""
-    probes = target.probes(mesh)
-    out = {name: float(x0[n, 1] - x[n, 1]) for name, n in probes.items()}
-    if "w_mid" in out and "w_front" in out and getattr(target, "sandwich", False):
-        out["core_crush_mid"] = out["w_front"] - out["w_mid"]
-        out["eps_c"] = out["core_crush_mid"] / target.core_thickness
-    return out
 
 
 class ImpulseStepper(FEStepper):
@@ -45,7 +34,8 @@ class ImpulseStepper(FEStepper):
 
     def __init__(self, spec, model: S.FEModel):
         t = require_structure(spec.target, "[run].load = 'impulse'", "load")
-        if getattr(t, "initial_velocity", None) is None:
+        v0 = t.impulse_velocity()
+        if v0 is None:
             raise SpecError("[run].load = 'impulse' needs target.initial_velocity (m/s)",
                             "target.initial_velocity")
         self.target = t
@@ -55,7 +45,7 @@ class ImpulseStepper(FEStepper):
         mesh = model.mesh
         self.L = mesh.width
         moving = t.impulse_nodes(mesh)
-        self.fe.v[moving, 1] = -float(t.initial_velocity)
+        self.fe.v[moving, 1] = -float(v0)
         held = model.supports.fixed
         self.fe.v[held != 0] = 0.0
         self.P0 = float(-np.dot(self.fe.m, self.fe.v[:, 1]))
@@ -74,9 +64,11 @@ class ImpulseStepper(FEStepper):
         err = abs(P_s + J - self.P0) / max(abs(self.P0), 1e-300)
         self.max_err = max(self.max_err, err)
         dtw = st.t - self.last[0]
+        mesh = self.model.mesh
         row = {"t": st.t, "p_f": 0.0, "p_t": (J / L - self.last[1]) / dtw if dtw > 0 else 0.0,
-               "I_t": J / L, "P_s": P_s / L, "eps_c": 0.0, "momentum_error": err}
-        row.update(beam_probes(self.target, self.model.mesh, st.x0, st.x))
+               "I_t": J / L, "P_s": P_s / L,
+               "eps_c": self.target.core_compression(mesh, st.x), "momentum_error": err}
+        row.update(self.target.probe_values(mesh, st.x))
         en = S.energies(self.model, st)
         row.update({k: en[k] / L for k in _COLS})
         self.last[:] = [st.t, J / L]
@@ -90,7 +82,7 @@ def run_impulse(spec, progress: Progress = None, out=None, frame_sink=None,
 
     model = build_model(spec)
     st = ImpulseStepper(spec, model)
-    t_end = end_time(spec, "impulse", model)
+    t_end = end_time(spec, "impulse")
     res = run_spec_stepper(st, spec, t_end, spec.run.sample_interval(t_end, st.dt), progress,
                            out, frame_sink, resume)
     h = {k: np.asarray(v, dtype=float) for k, v in res.history.items()}

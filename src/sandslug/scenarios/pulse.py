@@ -1,7 +1,7 @@
-"""Scenario builder and the sand-free validation runner (``run.load = "pulse"``).
+"""The sand-free validation runner (``run.load = "pulse"``) and what the FE-only steppers share.
 
-:func:`build_model` (:mod:`sandslug.scenarios.targets`: each target kind owns its mesh, materials
-and supports) turns a spec's ``[target]`` into an :class:`FEModel`; the coupled loop uses it too.
+:func:`~sandslug.scenarios.model.build_model` (:mod:`sandslug.targets`: each target kind owns its
+mesh, materials and supports) turns a spec's ``[target]`` into an :class:`FEModel`.
 :func:`run_pulse` loads the top face with the rigid-face slug pressure p_0 = ρ̄ρ_s v_0²/ε_s for
 t = ε_s H/v_0 (docs/paper-notes.md C4) — the load the sand would exert on a rigid stationary
 face — and records the contract of ``result.py``.
@@ -17,11 +17,9 @@ from ..result import Frame, Progress, SimResult
 from ..fe import solver as S
 from ..fe.mesh import Mesh
 from ..checks import check_fe_dt
-from .targets import build_model, end_time, require_structure, transit_time
-
-# periods of an attached structure's fundamental (fixed–free, 4 transits) oscillation that a pulse
-# run's default end leaves after the load, so that I_t^avg finds its 10 whole periods (§3.3)
-PULSE_PERIODS = 12
+from ..errors import SandslugError
+from ..targets import require_structure
+from .model import build_model, end_time
 
 
 def pressure_weights(mesh: Mesh, profile=None) -> np.ndarray:
@@ -44,23 +42,12 @@ def pressure_weights(mesh: Mesh, profile=None) -> np.ndarray:
     return f
 
 
-def core_compression(model: S.FEModel, state: S.FEState) -> float:
-    """ε_c = Δc/c from the mean heights of the core/face interface and the bottom nodes."""
-    mesh = model.mesh
-    if not mesh.interfaces:
-        return 0.0
-    top = mesh.interfaces[0]
-    bot = mesh.bottom_nodes
-    c0 = mesh.x[top, 1].mean() - mesh.x[bot, 1].mean()
-    c = state.x[top, 1].mean() - state.x[bot, 1].mean()
-    return float(1.0 - c / c0)
-
-
 def core_rows(mesh: Mesh, core: np.ndarray) -> np.ndarray:
-    """The row of each core element (``core``: their indices), counted from the face: 0 is the
-    row under the face sheet. The core is the bottom layer of a structured mesh, whose elements
-    go row by row from the foundation, 4 triangles per quad
-    (:func:`sandslug.fe.mesh.structured_mesh`)."""
+    """The row of each core element (``core``: their rows of the per-point arrays), counted from
+    the core's top: 0 is the row under the (front) face sheet. A structured mesh's elements go row
+    by row from x_2 = 0, 4 rows of the per-point arrays per quad (4 triangles, or a
+    quadrilateral's 4 Gauss points: :func:`sandslug.fe.mesh.structured_mesh`), whichever layer
+    the core is."""
     row = np.asarray(core) // (4 * mesh.n_columns)
     return (row.max() - row).astype(np.int64)
 
@@ -73,20 +60,6 @@ def resolve_dt(spec, model: S.FEModel) -> tuple[float, float]:
         check_fe_dt(spec.run.dt, lim)
         return float(spec.run.dt), lim
     return spec.run.fe_safety * lim, lim
-
-
-def default_pulse_end(spec, model: S.FEModel) -> float:
-    """The end of a pulse run without ``run.t_end_bar``: the target's
-    (:meth:`~sandslug.scenarios.targets.structure.StructureTarget.default_t_end`), and for an
-    attached structure, which keeps oscillating on its support, at least the load (the pulse, or
-    the core's crush :meth:`pulse_t_min` without transits) then :data:`PULSE_PERIODS` periods of
-    its fundamental oscillation (4 transits, fixed–free)."""
-    sand, target = spec.sand, spec.target
-    t_end = target.default_t_end(sand, "pulse", model)
-    if getattr(target, "attachment", None) == "attached":
-        t_load = max(sand.pulse_duration, target.pulse_t_min(sand, 0.0))
-        t_end = max(t_end, t_load + PULSE_PERIODS * 4.0 * transit_time(model))
-    return t_end
 
 
 def run_pulse(spec, progress: Progress = None) -> SimResult:
@@ -102,16 +75,19 @@ _COLS = ("kinetic", "elastic", "plastic", "viscous", "contact_loss", "external_w
 
 def fe_frame(model: S.FEModel, state: S.FEState) -> Frame:
     """A snapshot of the structure: σ_22, σ_11, σ_12, ε^p_22 per element (a quadrilateral's
-    are the means over its four Gauss points)."""
+    are the means over its four Gauss points), with the model's undeformed nodes and material
+    ids (for the frames' displacements and ``material``)."""
     mesh = model.mesh
     data = {"sigma_22": state.sig[:, 1], "sigma_11": state.sig[:, 0],
             "sigma_12": state.sig[:, 3], "eps_p_22": state.epsp[:, 1]}
+    ref = {"reference": mesh.x, "cell_material": np.asarray(mesh.mat, dtype=np.int32)}
     if mesh.quad.shape[0]:
         return Frame(t=state.t, nodes=state.x.copy(), node_v=state.v.copy(),
                      quads=mesh.quad.copy(),
-                     cell_data={k: v.reshape(-1, 4).mean(axis=1) for k, v in data.items()})
+                     cell_data={k: v.reshape(-1, 4).mean(axis=1) for k, v in data.items()}, **ref)
     return Frame(t=state.t, nodes=state.x.copy(), node_v=state.v.copy(),
-                 triangles=mesh.tri.copy(), cell_data={k: v.copy() for k, v in data.items()})
+                 triangles=mesh.tri.copy(), cell_data={k: v.copy() for k, v in data.items()},
+                 **ref)
 
 
 def fe_run_info(model, stepper, engine: str, **extra) -> dict:
@@ -134,7 +110,8 @@ class FEStepper:
     """What the FE-only steppers (the pulse, the impulse) share as a
     :class:`sandslug.driver.Stepper`: the time and steps of ``self.fe``, no blow-up check of
     their own (``S.step`` raises), never finished early, the structure's frames, and checkpoints
-    of the FE arrays, ``self.last`` and the float attributes named in ``EXTRA``."""
+    of the FE arrays, the time and steps, ``self.last`` and the float attributes named in
+    ``EXTRA``, each by its name."""
 
     EXTRA: tuple = ()
 
@@ -157,16 +134,20 @@ class FEStepper:
 
     def state(self) -> dict:
         st = S.checkpoint_arrays(self.fe)
-        st["scalars"] = np.array([self.fe.t, self.fe.n_steps,
-                                  *(getattr(self, k) for k in self.EXTRA)])
-        st["last"] = self.last
+        st.update(fe_t=np.float64(self.fe.t), fe_n_steps=np.int64(self.fe.n_steps),
+                  last=self.last)
+        st.update({k: np.float64(getattr(self, k)) for k in self.EXTRA})
         return st
 
     def restore(self, st: dict) -> None:
         S.restore_arrays(self.fe, st)
-        self.fe.t, self.fe.n_steps = float(st["scalars"][0]), int(st["scalars"][1])
-        for i, k in enumerate(self.EXTRA):
-            setattr(self, k, float(st["scalars"][2 + i]))
+        missing = [k for k in ("fe_t", "fe_n_steps", "last", *self.EXTRA) if k not in st]
+        if missing:
+            raise SandslugError(f"the checkpoint has no {', '.join(missing)} (written by another "
+                                "version or for another run): start the run afresh", "checkpoint")
+        self.fe.t, self.fe.n_steps = float(st["fe_t"]), int(st["fe_n_steps"])
+        for k in self.EXTRA:
+            setattr(self, k, float(st[k]))
         self.last = np.array(st["last"])
 
     def info(self) -> dict:
@@ -182,6 +163,7 @@ class PulseStepper(FEStepper):
 
     def __init__(self, spec, model: S.FEModel, profile=None):
         sand = spec.sand
+        self.target = spec.target
         self.model = model
         self.fe = S.init_state(model)
         self.dt, self.lim = resolve_dt(spec, model)
@@ -214,7 +196,8 @@ class PulseStepper(FEStepper):
         row = {"t": st.t,
                "p_f": (I_f - self.last[1]) / dtw if dtw > 0 else 0.0,
                "p_t": (I_t - self.last[2]) / dtw if dtw > 0 else 0.0,
-               "I_t": I_t, "I_f": I_f, "eps_c": core_compression(self.model, st),
+               "I_t": I_t, "I_f": I_f,
+               "eps_c": self.target.core_compression(self.model.mesh, st.x),
                "P_s": -S.momentum(st)[1] / W}
         en = S.energies(self.model, st)
         row.update({k: en[k] / W for k in _COLS})
@@ -237,8 +220,7 @@ def run_pulse_model(spec, model: S.FEModel, progress: Progress = None,
     sand = spec.sand
     st = PulseStepper(spec, model, profile)
     if t_end is None:
-        asked = spec.run.t_end_bar is not None or spec.run.t_end is not None
-        t_end = end_time(spec, "pulse", model) if asked else default_pulse_end(spec, model)
+        t_end = end_time(spec, "pulse")
     res = run_spec_stepper(st, spec, t_end, spec.run.sample_interval(t_end, st.dt), progress,
                            out, frame_sink, resume)
     h = {k: np.asarray(v, dtype=float) for k, v in res.history.items()}

@@ -21,8 +21,8 @@ from ..dem.laws.hooke import collision_time
 from .sand import contact_model, slug_for
 from ..dem.collisions import binary_collision, effective_restitution  # noqa: F401
 from ..dem.state import DemSystem
-from .targets import end_time
-from .targets.rigid import T_END_BAR_DEFAULT  # noqa: F401  (the LAMMPS export's end time)
+from ..targets.rigid import T_END_BAR_DEFAULT  # noqa: F401  (the LAMMPS export's end time)
+from .model import end_time
 
 
 
@@ -53,12 +53,6 @@ def build_rigid_system(spec: Spec) -> tuple[DemSystem, float, float, float]:
     sys_ = DemSystem(x=slug.x, v=slug.v, r=slug.r, m=slug.m, model=contact_model(sand),
                      dt=dt, width=sand.width, lateral=sand.lateral, has_target=True, target_y=0.0)
     return sys_, dt, t_e, slug.rho_bar
-
-
-_COLS = ("t", "p_f_inst", "I_t", "kinetic_energy", "rotational_energy", "elastic_energy",
-         "momentum_x", "momentum_y", "J_target_x", "J_target_y", "J_left_x", "J_right_x",
-         "J_lateral_y", "n_target_contacts", "n_pair_contacts", "momentum_error",
-         "max_overlap_over_r")
 
 
 class RigidStepper:

@@ -18,13 +18,13 @@ from scipy.ndimage import distance_transform_edt
 from .. import io, params as P
 from ..diagnostics import early_peak
 from ..lumped import regime_map
+from ..plots import REGIME_COLOURS
 from .facts import row
 from .figure import Context, Figure, Made
 from .paper import paper_value
 from .points import Config, plate, spot_points
 from .style import finish, plt
 
-REGIME_COLOURS = ["#f4c7a1", "#f7e7a6", "#bcd9ea", "#d6d6d6"]  # I, II, III, IV
 REGIME_LABELS = ["I", "II", "III", "IV"]
 P_REG = {1: "I", 2: "II", 3: "III", 4: "IV"}
 REG_N = {"I": 1, "II": 2, "III": 3, "IV": 4}

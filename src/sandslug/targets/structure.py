@@ -9,22 +9,23 @@ from __future__ import annotations
 
 from typing import ClassVar, Literal, Optional
 
+import numpy as np
+
 from pydantic import field_validator
 
-from ...fe import materials as M
-from ...fe import solver as S
-from ...fe.mesh import Layer, structured_mesh
-from ...fe.supports import make_supports
-from ... import params as P
+from ..fe import materials as M
+from ..fe import solver as S
+from ..fe.mesh import Layer, structured_mesh
+from ..fe.supports import make_supports
+from .. import params as P
 from .base import Target, poisson_ratio, positive
 
 STEEL = 0  # material id of the steel (block, face sheet): the first of materials()
+CORE = "core"  # the role (fe.mesh.Layer.role) of a crushable core's layer
 DEFAULT_LATERAL_DIAMETERS = 5.0
-
-
-def transit_time(model: S.FEModel) -> float:
-    """Time for a P wave to cross the structure's thickness (sum over its layers)."""
-    return sum(ly.thickness / M.p_wave_speed(model.mtab[ly.material]) for ly in model.mesh.layers)
+# periods of an attached structure's fundamental (fixed–free, 4 transits) oscillation that a pulse
+# run's default end leaves after the load, so that I_t^avg finds its 10 whole periods (§3.3)
+PULSE_PERIODS = 12
 
 
 class StructureTarget(Target):
@@ -61,6 +62,12 @@ class StructureTarget(Target):
         """The materials, indexed by the layers' material ids."""
         return [M.elastic(self.density, self.modulus, self.poisson)]
 
+    def transit_time(self, sand) -> float:
+        """Time for a P wave to cross the structure's thickness (sum over :meth:`layers`)."""
+        mats = self.materials(sand)
+        return sum(ly.thickness / M.p_wave_speed(mats[ly.material].row)
+                   for ly in self.layers(sand))
+
     def supports(self, mesh, attachment: str | None = None):
         """u_1 = 0 on the sides; the foundation attached or unattached (§3.2)."""
         return make_supports(mesh, attachment or self.attachment)
@@ -86,7 +93,7 @@ class StructureTarget(Target):
         mesh = structured_mesh(sand.width, self.layers(sand), ls)
         return S.FEModel(mesh, self.materials(sand), self.supports(mesh, attachment))
 
-    # --- the slug over the structure (a beam's differ: scenarios/targets/beam.py) -----------
+    # --- the slug over the structure (a beam's differ: targets/beam.py) --------------------
     def loaded_width(self, sand, mesh) -> float:
         """The width (m) pressures and momenta are per unit area of: the mesh's, W."""
         return mesh.width
@@ -108,17 +115,41 @@ class StructureTarget(Target):
         """Displacement probes sampled into the history (name → node); none here."""
         return {}
 
+    def probe_values(self, mesh, x: np.ndarray) -> dict:
+        """The history's values of :meth:`probes` at node positions ``x``: w = −Δx_2 of each
+        probe's node from the undeformed ``mesh.x`` (m, positive away from the slug)."""
+        return {name: float(mesh.x[n, 1] - x[n, 1]) for name, n in self.probes(mesh).items()}
+
+    # --- the core --------------------------------------------------------------------------
+    def core_compression(self, mesh, x: np.ndarray) -> float:
+        """ε_c = Δc/c of the layer whose role is :data:`CORE` (``fe.mesh.Layer.role``), from the
+        mean heights of the nodes under and over it at positions ``x``; 0 without a core."""
+        bounds = mesh.layer_bounds(CORE)
+        if bounds is None:
+            return 0.0
+        bot, top = bounds
+        c0 = mesh.x[top, 1].mean() - mesh.x[bot, 1].mean()
+        c = x[top, 1].mean() - x[bot, 1].mean()
+        return float(1.0 - c / c0)
+
     # --- end times ---------------------------------------------------------------------------
-    def default_t_end(self, sand, load: str, model=None) -> float:
+    def default_t_end(self, sand, load: str) -> float:
         """``load = "pulse"``: the pulse, then several elastic transits of the structure (and the
-        kind's own :meth:`pulse_t_min`), at least 3 pulses. ``"sand"``: the loading (2 ε_s H/v_0
+        kind's own :meth:`pulse_t_min`), at least 3 pulses; for an attached structure, which keeps
+        oscillating on its support, at least the load (the pulse, or the core's crush
+        :meth:`pulse_t_min` without transits) then :data:`PULSE_PERIODS` periods of its
+        fundamental oscillation (4 transits, fixed–free). ``"sand"``: the loading (2 ε_s H/v_0
         or the kind's :meth:`load_time`), then ≥ 10 periods of the structure's fundamental
         oscillation (4 transits, fixed–free) for I_t^avg."""
-        transit = transit_time(model)
+        transit = self.transit_time(sand)
         if load == "pulse":
             tau = sand.pulse_duration
             t_end = max(tau + 6.0 * 2.0 * transit, self.pulse_t_min(sand, transit))
-            return max(t_end, 3.0 * tau)
+            t_end = max(t_end, 3.0 * tau)
+            if self.attachment == "attached":
+                t_load = max(tau, self.pulse_t_min(sand, 0.0))
+                t_end = max(t_end, t_load + PULSE_PERIODS * 4.0 * transit)
+            return t_end
         t_load = max(2.0 * sand.eps_s * sand.time_unit, self.load_time(sand))
         return t_load + 12.0 * self.fundamental_period(sand, transit)
 

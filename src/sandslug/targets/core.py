@@ -12,7 +12,7 @@ from typing import Literal, Optional
 
 from pydantic import BaseModel, field_validator
 
-from ... import params as P
+from .. import params as P
 from .base import densification_strain, library_core, poisson_ratio, positive, tangent_modulus
 
 
@@ -64,3 +64,16 @@ class FoamCore(BaseModel):
         """E_t: given, or ∞ (elastic lock-up at ε_D: docs/paper-notes.md C10)."""
         h = self.hardening_modulus
         return h if h is not None else math.inf
+
+    def hardening_note(self) -> str:
+        """Names the key a densified core's answer depends on, with its value."""
+        given = self.hardening_modulus
+        if given is not None:
+            return (f"target.hardening_modulus = {given:.4g} Pa (E_t, the core's tangent beyond "
+                    "eps_D)")
+        value = self.hardening_modulus_value()
+        if value == float("inf"):
+            return ("target.hardening_modulus (not given: the core locks up elastically at eps_D, "
+                    "docs/paper-notes.md C10)")
+        return (f"target.hardening_modulus (not given: E_t = {value:.4g} Pa, "
+                "docs/paper-notes.md C10)")

@@ -39,16 +39,16 @@ from typing import ClassVar, Literal, Optional
 import numpy as np
 from pydantic import field_validator, model_validator
 
-from ... import params as P
-from ...errors import SandslugError
-from ...fe import materials as M
-from ...fe import solver as S
-from ...fe.mesh import Layer, structured_mesh
-from ...fe.supports import Supports
-from ...lumped import beams as B
+from .. import params as P
+from ..errors import SandslugError
+from ..fe import materials as M
+from ..fe import solver as S
+from ..fe.mesh import Layer, structured_mesh
+from ..fe.supports import Supports
+from ..lumped import beams as B
 from .base import Scales, at_least_one, fill_from_library, finite, non_negative, positive
 from .core import FoamCore
-from .structure import STEEL, StructureTarget
+from .structure import CORE, STEEL, StructureTarget
 
 FOAM = 1  # material id of the core
 FACE_ASPECT = 5.0  # the default element length / face row thickness (SRI quads bend exactly)
@@ -141,10 +141,10 @@ class BeamTarget(FoamCore, StructureTarget):
     def layers(self, sand) -> list[Layer]:
         """From x_2 = 0 up: the back face, the core, the front face (or the one steel layer)."""
         if not self.sandwich:
-            return [Layer(self.face_thickness, self.face_rows, STEEL)]
-        return [Layer(self.back_face, self.face_rows, STEEL),
-                Layer(self.core_thickness, self.core_layers, FOAM),
-                Layer(self.face_thickness, self.face_rows, STEEL)]
+            return [Layer(self.face_thickness, self.face_rows, STEEL, "beam")]
+        return [Layer(self.back_face, self.face_rows, STEEL, "back_face"),
+                Layer(self.core_thickness, self.core_layers, FOAM, CORE),
+                Layer(self.face_thickness, self.face_rows, STEEL, "front_face")]
 
     @property
     def face_rows(self) -> int:
@@ -260,6 +260,21 @@ class BeamTarget(FoamCore, StructureTarget):
         top = mesh.top_nodes[int(np.argmin(np.abs(mesh.x[mesh.top_nodes, 0] - mid)))]
         return {"w_mid": int(bot), "w_front": int(top)}
 
+    def probe_values(self, mesh, x: np.ndarray) -> dict:
+        """``w_mid``, ``w_front`` (:meth:`probes`) and, for a sandwich, ``core_crush_mid`` =
+        w_front − w_mid."""
+        out = super().probe_values(mesh, x)
+        if self.sandwich:
+            out["core_crush_mid"] = out["w_front"] - out["w_mid"]
+        return out
+
+    def core_compression(self, mesh, x: np.ndarray) -> float:
+        """ε_c of a sandwich: the core's crush at mid-span over its thickness,
+        (w_front − w_mid)/c (:meth:`probe_values`); 0 for a monolithic beam."""
+        if not self.sandwich:
+            return 0.0
+        return self.probe_values(mesh, x)["core_crush_mid"] / self.core_thickness
+
     # --- scales, answers, checks, times ---------------------------------------------------
     def areal_mass(self, sand) -> float:
         """ρ h (+ ρ_c c + ρ h_b for a sandwich), kg/m²."""
@@ -280,6 +295,10 @@ class BeamTarget(FoamCore, StructureTarget):
             T1 = 1.0 / self.frequency()
             return Scales(I0 / T1, I0, T1, eps_D)
         return Scales(sand.p0, sand.I0, sand.time_unit, eps_D)
+
+    def impulse_velocity(self) -> float | None:
+        """``initial_velocity`` (m/s, in −x_2)."""
+        return self.initial_velocity
 
     def impulse_mass(self) -> float:
         """Mass per unit area that the impulse sets moving (kg/m²)."""
@@ -347,7 +366,7 @@ class BeamTarget(FoamCore, StructureTarget):
             return self.impulse_mass() * abs(self.initial_velocity or 0.0)
         return sand.I0 * sand.width / self.span
 
-    def default_t_end(self, sand, load: str, model=None) -> float:
+    def default_t_end(self, sand, load: str) -> float:
         """``impulse``: the plastic response time then 4 elastic periods (at least 6 periods);
         ``sand``: the slug's arrival ((H + stand-off)/v_0 × (1 + ε_s)), the response time, then
         4 elastic periods."""

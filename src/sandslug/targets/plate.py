@@ -21,15 +21,15 @@ from typing import ClassVar, Literal, Optional
 import numpy as np
 from pydantic import ValidationError, field_validator, model_validator
 
-from ... import params as P
-from ...errors import SandslugError
-from ...fe import materials as M
-from ...fe.mesh import Layer, dispersion_rows
-from ...library import cores
-from ...lumped import LumpedResult, solve
+from .. import params as P
+from ..errors import SandslugError
+from ..fe import materials as M
+from ..fe.mesh import Layer, dispersion_rows
+from ..library import cores
+from ..lumped import LumpedResult, solve
 from .base import Scales, at_least_one, fill_from_library, non_negative, positive
 from .core import FoamCore
-from .structure import STEEL, StructureTarget
+from .structure import CORE, STEEL, StructureTarget
 
 FOAM = 1  # material id of the core
 GROUP_KEYS = ("sigma_bar", "H_bar", "psi", "m_bar")
@@ -211,6 +211,10 @@ class PlateTarget(FoamCore, StructureTarget):
             rho_s=sand.density, eps_D=self.eps_D, rho_max=sand.rho_max,
         )
 
+    def lumped_plate(self, sand) -> P.Dimensional:
+        """:meth:`plate`: the lumped model describes this plate."""
+        return self.plate(sand)
+
     def face_thickness_for(self, sand) -> float:
         return self.plate(sand).m_f / self.density
 
@@ -234,8 +238,8 @@ class PlateTarget(FoamCore, StructureTarget):
         """The core (c/40) on the foundation, the face sheet (h/5) on it: :meth:`rows`."""
         d = self.plate(sand)
         core_rows, face_rows = self.rows(sand)
-        return [Layer(d.c, core_rows, FOAM),
-                Layer(self.face_thickness_for(sand), face_rows, STEEL)]
+        return [Layer(d.c, core_rows, FOAM, CORE),
+                Layer(self.face_thickness_for(sand), face_rows, STEEL, "face")]
 
     def rows(self, sand) -> tuple[int, int]:
         """(core, face) rows: ``core_layers`` (c/40) and ``face_layers`` (h/5), or more where

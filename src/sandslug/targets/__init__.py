@@ -1,29 +1,43 @@
-"""Target kinds: one module per kind, found by this registry.
+"""Target kinds: one module per kind, found by this registry (``sandslug/targets/``).
 
 A kind is one class, a subclass of :class:`~.base.Target` (no FE structure: ``rigid.py``) or of
-:class:`~.structure.StructureTarget` (an FE structure on the foundation: ``block.py``,
-``plate.py``), that holds everything about that kind:
+:class:`~.structure.StructureTarget` (an FE structure: ``block.py``, ``plate.py``, ``beam.py``),
+that holds everything about that kind — nothing outside this package asks which kind a target
+is (``tests/test_architecture.py`` scans for ``kind ==`` and ``getattr`` probes):
 
 * its ``[target]`` fields (a pydantic model; ``sandslug.spec`` makes the union of the kinds,
   discriminated on ``kind``, so a wrong key names the nearest key of *that* kind);
-* its structure: :meth:`layers` (the stack from the foundation up), :meth:`materials`,
-  :meth:`supports`, hence :meth:`build_model`;
-* its scales (:meth:`scales`: p_0, I_0, H/v_0, ε_D or None) and :meth:`default_t_end`;
-* its checks (:meth:`checks`: warnings) and its lumped-model answer (:meth:`lumped`, plates);
+* its structure: :meth:`layers` (the stack from x_2 = 0 up, each ``fe.mesh.Layer`` named by its
+  role: ``"core"`` for a crushable core, whichever layer it is), :meth:`materials`,
+  :meth:`supports`, hence :meth:`build_model`; :meth:`transit_time` from its layers;
+* what a run measures on it: :meth:`core_compression` (ε_c of the layer whose role is
+  ``"core"``; a beam's at mid-span), :meth:`probes` and :meth:`probe_values`,
+  :meth:`core_elements`; where the slug meets it (:meth:`loaded_width`, :meth:`slug_origin`,
+  :meth:`disc_lateral`, :meth:`span_range`); an impulse's :meth:`impulse_velocity`;
+* its scales (:meth:`scales`: p_0, I_0, H/v_0, ε_D or None), :meth:`default_t_end` (from its
+  layers and materials: no model needs building), :meth:`areal_mass`, :meth:`stroke`;
+* its checks (:meth:`checks`: warnings), :meth:`hardening_note` (a core's E_t beyond ε_D), and
+  its lumped-model answer (:meth:`lumped`, :meth:`lumped_plate`: plates; None elsewhere);
 * the command-line options it takes: a field of the kind (``--attachment`` for FE targets,
   ``--cb-over-H`` for blocks), set through :meth:`override`.
 
-Adding a kind (e.g. the clamped beam): write ``scenarios/targets/beam.py`` with ::
+The defaults live in ``base.py`` (a target without a structure) and ``structure.py`` (an FE
+structure on the foundation); a kind overrides where it differs.
 
-    class BeamTarget(StructureTarget):
-        kind: Literal["beam"] = "beam"
+Adding a kind (e.g. a 3D plate): write ``sandslug/targets/NAME.py`` with ::
+
+    from .structure import StructureTarget
+
+    class Plate3DTarget(StructureTarget):
+        kind: Literal["plate-3d"] = "plate-3d"
         ...                                # its fields and validators
         def layers(self, sand): ...        # and materials/supports/scales/checks where they differ
 
-and a preset ``presets/<name>.toml`` with ``[target] kind = "beam"``. Nothing else: this
-registry imports every module of the package (but ``base``, ``structure`` and ``_*``) and
-collects its Target subclass; the spec's union, the messages that list kinds, sweeps' keys and
-the pulse and coupled scenarios follow from it, and ``sandslug.spec.PRESET_NAMES`` lists every
+and a preset ``presets/<name>.toml`` with ``[target] kind = "plate-3d"``. Nothing else: this
+registry imports every module of the package (but ``base``, ``structure``, ``core`` and ``_*``)
+and collects each Target subclass defined there whose ``kind`` has a string default (one module
+may hold several kinds); the spec's union, the messages that list kinds, sweeps' keys, the tests'
+kinds and the scenarios follow from it, and ``sandslug.spec.PRESET_NAMES`` lists every
 ``presets/*.toml``. Supports other than §3.2's (a clamped end) come from overriding
 :meth:`supports` (``Supports.hold`` holds any node's dofs); a kind whose end time is not set by
 the slug overrides :meth:`default_t_end`.
@@ -33,9 +47,10 @@ A kind whose keys come in alternative sets (the plate: by groups or by dimension
 replaces the set of the layer below; :meth:`~.base.Target.given` is what a later layer merges
 onto (the keys given, not those filled by defaults or by the core-materials library).
 
-Layering: the modules here import only ``params``, ``errors``, ``lumped``, ``library``, ``fe``
-and pydantic (never ``spec`` or the other scenarios), so the schema (:mod:`sandslug.spec`) can
-compose their fields below the scenarios that use their structures.
+Layering (docs/architecture.md): this package lies below :mod:`sandslug.spec` and the scenarios
+and imports only ``params``, ``errors``, ``lumped``, ``library``, ``fe`` and pydantic, so the
+schema composes the kinds' fields and the scenarios use their structures without an arrow back
+up. (It was ``sandslug.scenarios.targets`` until issue 25.)
 """
 
 from __future__ import annotations
@@ -46,12 +61,12 @@ from typing import Annotated, Union
 
 from pydantic import Discriminator, Tag
 
-from ...errors import SpecError
+from ..errors import SpecError
 from .base import Scales, Section, Target  # noqa: F401
-from .structure import StructureTarget, transit_time  # noqa: F401
+from .structure import StructureTarget  # noqa: F401
 
 DEFAULT_KIND = "rigid"  # a [target] table without `kind`
-_SHARED = ("base", "structure")
+_SHARED = ("base", "structure", "core")  # shared pieces, no kinds
 
 
 def _discover() -> dict[str, type[Target]]:
@@ -127,19 +142,3 @@ def option_override(target: Target, key: str, value, flag: str) -> dict:
         raise SpecError(f"{flag} applies to a {' or '.join(kinds_with(key))} target, not "
                             f"{target.kind!r}", key)
     return target.override(key, value)
-
-
-def build_model(spec, attachment: str | None = None, lateral_size: float | None = None):
-    """The FE model of ``spec.target`` against ``spec.sand`` (kinds with a structure)."""
-    t = require_structure(spec.target, "an FE model")
-    return t.build_model(spec.sand, attachment, lateral_size)
-
-
-def end_time(spec, load: str, model=None) -> float:
-    """t_end of a run: ``run.t_end`` (s), ``run.t_end_bar`` H/v_0, or the target's default for
-    ``load``."""
-    if spec.run.t_end is not None:
-        return spec.run.t_end
-    if spec.run.t_end_bar is not None:
-        return spec.run.t_end_bar * spec.sand.time_unit
-    return spec.target.default_t_end(spec.sand, load, model)

@@ -3,7 +3,7 @@ interface (the defaults a kind overrides).
 
 A target is a pydantic model (its ``[target]`` fields) with the methods the scenarios, outputs and
 checks ask it for. The defaults here are those of a target without an FE structure (the rigid
-face); :class:`sandslug.scenarios.targets.structure.StructureTarget` holds what FE targets share.
+face); :class:`sandslug.targets.structure.StructureTarget` holds what FE targets share.
 """
 
 from __future__ import annotations
@@ -13,8 +13,8 @@ from typing import ClassVar, NamedTuple
 
 from pydantic import BaseModel, ConfigDict
 
-from ...errors import SandslugError
-from ...library import cores
+from ..errors import SandslugError
+from ..library import cores
 
 
 class Section(BaseModel):
@@ -128,6 +128,11 @@ class Target(Section):
         """The lumped model's answer (§2) for this target, or None where it has none."""
         return None
 
+    def lumped_plate(self, sand):
+        """The plate the lumped model (§2) describes, in SI (:class:`sandslug.params.Dimensional`:
+        face m_f, core c, ρ_c, σ_c against this sand), or None where it describes none."""
+        return None
+
     def areal_mass(self, sand) -> float | None:
         """The structure's mass per unit area of face (kg/m²); None: no structure."""
         return None
@@ -140,8 +145,18 @@ class Target(Section):
         """Warnings (one line each) about this target against ``sand``; errors raise."""
         return []
 
-    def default_t_end(self, sand, load: str, model=None) -> float:
-        """The end time of a run with no ``run.t_end_bar`` (s)."""
+    def hardening_note(self) -> str | None:
+        """Names the key a densified core's answer depends on, with its value (None: no core;
+        :class:`~.core.FoamCore`)."""
+        return None
+
+    def impulse_velocity(self) -> float | None:
+        """The uniform initial velocity (m/s, in −x_2) of ``run.load = "impulse"``; None: this
+        target was given none (or takes none)."""
+        return None
+
+    def default_t_end(self, sand, load: str) -> float:
+        """The end time of a run with no ``run.t_end_bar`` or ``run.t_end`` (s)."""
         raise NotImplementedError
 
     def override(self, key: str, value) -> dict:

@@ -6,8 +6,8 @@ from typing import Literal, Optional
 
 from pydantic import field_validator, model_validator
 
-from ...fe import materials as M
-from ...fe.mesh import Layer, dispersion_rows
+from ..fe import materials as M
+from ..fe.mesh import Layer, dispersion_rows
 from .base import at_least_one, positive
 from .structure import DEFAULT_LATERAL_DIAMETERS, STEEL, StructureTarget
 
@@ -54,7 +54,7 @@ class BlockTarget(StructureTarget):
 
     def layers(self, sand) -> list[Layer]:
         """One steel layer of c_b in :meth:`block_rows` rows."""
-        return [Layer(self.block_thickness(sand), self.block_rows(sand), STEEL)]
+        return [Layer(self.block_thickness(sand), self.block_rows(sand), STEEL, "block")]
 
     def block_rows(self, sand) -> int:
         """``block_layers`` if given; else the paper's c_b/40, or more where the shortest load the

@@ -15,6 +15,6 @@ class RigidTarget(Target):
 
     kind: Literal["rigid"] = "rigid"
 
-    def default_t_end(self, sand, load: str = "sand", model=None) -> float:
+    def default_t_end(self, sand, load: str = "sand") -> float:
         """1.6 H/v_0: the slug's densification on the face (t̄ = ε_s) and its rebound."""
         return T_END_BAR_DEFAULT * sand.time_unit
