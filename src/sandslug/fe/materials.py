@@ -30,20 +30,25 @@ col   name     meaning
 
 from __future__ import annotations
 
-import math
-
 from .constitutive import ELASTIC, FOAM, J2
 from .constitutive.elastic import elastic
+from .constitutive.elastic import p_wave_speed as _p_wave_speed
 from .constitutive.foam_overstress import EPS_D, ETA, H_T, Y, foam, locks, plastic_modulus
 from .constitutive.j2 import CS_D, CS_Q, H_ISO, SIG_Y, j2, rate_sensitive
 from .constitutive.layout import E, KIND, N_COLS, NU, RHO, Material, table
 
 __all__ = ["RHO", "E", "NU", "KIND", "Y", "EPS_D", "H_T", "ETA", "SIG_Y", "H_ISO", "CS_D", "CS_Q",
            "N_COLS", "ELASTIC", "FOAM", "J2", "Material", "elastic", "foam", "j2", "locks",
-           "plastic_modulus", "rate_sensitive", "table", "p_wave_speed"]
+           "plastic_modulus", "rate_sensitive", "table", "p_wave_speed", "constrained_modulus"]
 
 
 def p_wave_speed(row) -> float:
-    """Plane-strain dilatational speed c_p² = E(1−ν)/((1+ν)(1−2ν)ρ)."""
-    E_, nu, rho = row[E], row[NU], row[RHO]
-    return math.sqrt(E_ * (1 - nu) / ((1 + nu) * (1 - 2 * nu) * rho))
+    """Plane-strain dilatational speed of a material row, c_p² = E(1−ν)/((1+ν)(1−2ν)ρ)
+    (:func:`sandslug.fe.constitutive.elastic.p_wave_speed`, the kernels' own)."""
+    return float(_p_wave_speed(float(row[E]), float(row[NU]), float(row[RHO])))
+
+
+def constrained_modulus(E_: float, nu: float) -> float:
+    """M = E(1−ν)/((1+ν)(1−2ν)), the modulus of uniaxial strain (laterally held, plane strain):
+    ρ c_p² of :func:`p_wave_speed`."""
+    return E_ * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu))

@@ -38,7 +38,7 @@ import numba as nb
 import numpy as np
 
 from . import constitutive as C
-from .constitutive.elastic import predictor
+from .constitutive.elastic import p_wave_speed, predictor
 from .constitutive.layout import E, K_LAM, K_MU, KIND, NU, RHO
 from .cst import energy_density, rotate, spin_rotation
 
@@ -440,7 +440,7 @@ def quad_critical_dt(x, quad, mat, mtab, area0, foam_strain):
         E_ = mtab[k, E]
         nu = mtab[k, NU]
         rho = mtab[k, RHO] * a0 / a
-        cp = math.sqrt(E_ * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu) * rho))
+        cp = p_wave_speed(E_, nu, rho)
         dte = h / cp
         if C.crushes(int(mtab[k, KIND])) and foam_strain > 0.0:
             dte *= math.sqrt(1.0 - foam_strain)

@@ -37,7 +37,7 @@ from ..errors import BlowUpError, SandslugError
 from . import constitutive as C
 from . import materials as M
 from .arrays import FEArrays, FEModelArrays
-from .constitutive.elastic import predictor
+from .constitutive.elastic import p_wave_speed, predictor
 from .constitutive.layout import E, H_EPS, K_LAM, K_MU, KIND, N_EPS, NU, RHO
 from .cst import (
     area2, area_before, element_gather, element_nodes, energy_density, hughes_winget, scatter_f_int,
@@ -346,7 +346,7 @@ def _critical_dt(x, tri, mat, mtab, area0, foam_strain):
         E_ = mtab[k, E]
         nu = mtab[k, NU]
         rho = mtab[k, RHO] * area0[e] / (0.5 * a2)
-        cp = math.sqrt(E_ * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu) * rho))
+        cp = p_wave_speed(E_, nu, rho)
         dte = h / cp
         if C.crushes(int(mtab[k, KIND])) and foam_strain > 0.0:
             # thickness × (1 − ε), density / (1 − ε): dt × √(1 − ε)

@@ -336,8 +336,7 @@ class PlateTarget(FoamCore, StructureTarget):
         constrained modulus (laterally held, plane strain) — for the paper's plates (m̄ = 1) about
         1.8 × 4 transits, so I_t^avg gets its 10 periods."""
         d = self.plate(sand)
-        nu = self.core_poisson
-        M_c = self.core_modulus * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu))
+        M_c = M.constrained_modulus(self.core_modulus, self.core_poisson)
         T = 2.0 * math.pi * math.sqrt((d.m_f + d.rho_c * d.c / 3.0) * d.c / M_c)
         return max(4.0 * transit, T)
 

@@ -6,6 +6,8 @@ The elastic predictor of this module is every law's elastic part (Eq. 3.10 with 
 
 from __future__ import annotations
 
+import math
+
 import numba as nb
 
 from .layout import Material, material
@@ -20,6 +22,15 @@ CRUSHES = False  # the critical dt needs no allowance for a crushed state
 def elastic(density: float, modulus: float, poisson: float, name: str = "steel") -> Material:
     """Isotropic linear elastic solid (the steel block and face sheet, §3.2)."""
     return material(name, density, modulus, poisson, LAW_ID)
+
+
+@nb.njit(cache=True, inline="always")
+def p_wave_speed(E_, nu, rho):
+    """The plane-strain dilatational (P-wave) speed c_p = √(E(1−ν)/((1+ν)(1−2ν)ρ)): the one
+    formula of the critical dt (CST and quad kernels), the transit times and the dispersion rows
+    (:func:`sandslug.fe.materials.p_wave_speed` of a material row). c_p² ρ is the constrained
+    modulus :func:`sandslug.fe.materials.constrained_modulus` (kept in its own rounding order)."""
+    return math.sqrt(E_ * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu) * rho))
 
 
 @nb.njit(cache=True, inline="always")
