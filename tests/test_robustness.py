@@ -208,6 +208,7 @@ def test_same_spec_and_seed_give_byte_identical_histories(cli, tmp_path):
 @pytest.mark.parametrize("preset,extra", [
     ("rigid", '[sand]\nwidth = 3e-3\nheight = 3e-3\n[run]\nt_end_bar = 1.0\n'),
     ("plate-pulse", '[sand]\nwidth = 2e-3\n[run]\nt_end_bar = 1.0\n'),
+    ("beam-impulse", '[run]\nt_end = 1e-3\n'),  # the FE-only steppers' counters by name
 ])
 def test_every_engine_resumes_bit_for_bit(cli, tmp_path, preset, extra):
     # the rigid target and the pulse run through the same time loop as the coupled runs

@@ -30,7 +30,7 @@ from .pulse import _COLS, FEStepper, fe_run_info, resolve_dt
 class ImpulseStepper(FEStepper):
     """The structure alone from its initial velocity, as a :class:`sandslug.driver.Stepper`."""
 
-    EXTRA = ("max_err",)
+    EXTRA = ("max_err", "last_t", "last_I_t")  # and the last sample's time and I_t
 
     def __init__(self, spec, model: S.FEModel):
         t = require_structure(spec.target, "[run].load = 'impulse'", "load")
@@ -50,7 +50,7 @@ class ImpulseStepper(FEStepper):
         self.fe.v[held != 0] = 0.0
         self.P0 = float(-np.dot(self.fe.m, self.fe.v[:, 1]))
         self.E0 = S.kinetic_energy(self.fe)
-        self.last = np.array([0.0, 0.0])  # t, I_t at the last sample
+        self.last_t, self.last_I_t = 0.0, 0.0
         self.max_err = 0.0
 
     def advance(self, n_max: int, t_stop: float) -> None:
@@ -63,15 +63,15 @@ class ImpulseStepper(FEStepper):
         P_s = float(-np.dot(st.m, st.v[:, 1]))
         err = abs(P_s + J - self.P0) / max(abs(self.P0), 1e-300)
         self.max_err = max(self.max_err, err)
-        dtw = st.t - self.last[0]
+        dtw = st.t - self.last_t
         mesh = self.model.mesh
-        row = {"t": st.t, "p_f": 0.0, "p_t": (J / L - self.last[1]) / dtw if dtw > 0 else 0.0,
+        row = {"t": st.t, "p_f": 0.0, "p_t": (J / L - self.last_I_t) / dtw if dtw > 0 else 0.0,
                "I_t": J / L, "P_s": P_s / L,
                "eps_c": self.target.core_compression(mesh, st.x), "momentum_error": err}
         row.update(self.target.probe_values(mesh, st.x))
         en = S.energies(self.model, st)
         row.update({k: en[k] / L for k in _COLS})
-        self.last[:] = [st.t, J / L]
+        self.last_t, self.last_I_t = st.t, J / L
         return row
 
 

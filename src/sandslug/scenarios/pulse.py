@@ -110,8 +110,8 @@ class FEStepper:
     """What the FE-only steppers (the pulse, the impulse) share as a
     :class:`sandslug.driver.Stepper`: the time and steps of ``self.fe``, no blow-up check of
     their own (``S.step`` raises), never finished early, the structure's frames, and checkpoints
-    of the FE arrays, the time and steps, ``self.last`` and the float attributes named in
-    ``EXTRA``, each by its name."""
+    of the FE arrays, the time and steps and the float attributes named in ``EXTRA`` (what the
+    last sample was taken against), each by its name."""
 
     EXTRA: tuple = ()
 
@@ -134,21 +134,19 @@ class FEStepper:
 
     def state(self) -> dict:
         st = S.checkpoint_arrays(self.fe)
-        st.update(fe_t=np.float64(self.fe.t), fe_n_steps=np.int64(self.fe.n_steps),
-                  last=self.last)
+        st.update(fe_t=np.float64(self.fe.t), fe_n_steps=np.int64(self.fe.n_steps))
         st.update({k: np.float64(getattr(self, k)) for k in self.EXTRA})
         return st
 
     def restore(self, st: dict) -> None:
         S.restore_arrays(self.fe, st)
-        missing = [k for k in ("fe_t", "fe_n_steps", "last", *self.EXTRA) if k not in st]
+        missing = [k for k in ("fe_t", "fe_n_steps", *self.EXTRA) if k not in st]
         if missing:
             raise SandslugError(f"the checkpoint has no {', '.join(missing)} (written by another "
                                 "version or for another run): start the run afresh", "checkpoint")
         self.fe.t, self.fe.n_steps = float(st["fe_t"]), int(st["fe_n_steps"])
         for k in self.EXTRA:
             setattr(self, k, float(st[k]))
-        self.last = np.array(st["last"])
 
     def info(self) -> dict:
         return {"dt": float(self.dt), "n_steps": int(self.fe.n_steps)}
@@ -160,6 +158,9 @@ class PulseStepper(FEStepper):
     p_0 on the top face for the steps [n dt, (n + 1) dt] inside the pulse, the fraction of the
     step that is inside it for the step that straddles its end, then nothing.
     """
+
+    # the last sample's time, applied and transmitted impulses; the least stable dt seen
+    EXTRA = ("last_t", "last_I_f", "last_I_t", "dt_stable_min")
 
     def __init__(self, spec, model: S.FEModel, profile=None):
         sand = spec.sand
@@ -173,7 +174,7 @@ class PulseStepper(FEStepper):
         self.n_full = int(math.floor(self.tau / self.dt))
         self.f_frac = (self.tau / self.dt - self.n_full) * self.f_on
         self.f_off = np.zeros_like(self.f_on)
-        self.last = np.array([0.0, 0.0, 0.0, math.inf])  # t, I_f, I_t, min stable dt seen
+        self.last_t, self.last_I_f, self.last_I_t, self.dt_stable_min = 0.0, 0.0, 0.0, math.inf
 
     def advance(self, n_max: int, t_stop: float) -> None:
         n = max(1, min(n_max, int(math.ceil((t_stop - self.fe.t) / self.dt - 1e-9))))
@@ -192,10 +193,10 @@ class PulseStepper(FEStepper):
         st, W, a = self.fe, self.W, self.fe.acc
         I_t = a[S.A_J_FOUND] / W
         I_f = -a[S.A_J_EXT] / W
-        dtw = st.t - self.last[0]
+        dtw = st.t - self.last_t
         row = {"t": st.t,
-               "p_f": (I_f - self.last[1]) / dtw if dtw > 0 else 0.0,
-               "p_t": (I_t - self.last[2]) / dtw if dtw > 0 else 0.0,
+               "p_f": (I_f - self.last_I_f) / dtw if dtw > 0 else 0.0,
+               "p_t": (I_t - self.last_I_t) / dtw if dtw > 0 else 0.0,
                "I_t": I_t, "I_f": I_f,
                "eps_c": self.target.core_compression(self.model.mesh, st.x),
                "P_s": -S.momentum(st)[1] / W}
@@ -204,7 +205,8 @@ class PulseStepper(FEStepper):
         # the stability limit of the present configuration (the crushed core's elements shrink)
         lim_now = S.stable_dt(self.model.mesh, self.model.mtab, x=st.x, area0=st.area0,
                               compressed=False)
-        self.last[:] = [st.t, I_f, I_t, min(self.last[3], lim_now)]
+        self.last_t, self.last_I_f, self.last_I_t = st.t, I_f, I_t
+        self.dt_stable_min = min(self.dt_stable_min, lim_now)
         return row
 
 
@@ -231,7 +233,7 @@ def run_pulse_model(spec, model: S.FEModel, progress: Progress = None,
     en_err = float(np.max(np.abs(bal - h["external_work"])) / wmax)
     info = fe_run_info(
         model, st, "fe-pulse",
-        dt_fe_stable_min_seen=float(st.last[3]),  # min over samples, deformed meshes
+        dt_fe_stable_min_seen=float(st.dt_stable_min),  # min over samples, deformed meshes
         momentum_balance_error=mom_err, energy_balance_error=en_err,
         pulse_duration=float(st.tau), p0=float(sand.p0), I0=float(I0))
     return SimResult(history=h, info=info, frames=res.frames)
