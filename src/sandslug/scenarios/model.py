@@ -1,8 +1,8 @@
 """A spec's structure and end time: what every scenario with an FE structure starts from.
 
 The target (:mod:`sandslug.targets`) builds its own mesh, materials and supports against the
-spec's ``[sand]``; the scenario that builds the model hands it on (its steppers, frames and
-results), so nothing above rebuilds it from the spec.
+spec's ``[sand]``; the scenario that builds the model hands it on (to its stepper and the
+frames it takes), so nothing above rebuilds it from the spec.
 """
 
 from __future__ import annotations
