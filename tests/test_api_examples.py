@@ -3,15 +3,14 @@
 The blocks run in the order of the page, in one empty folder (a later block may read the files an
 earlier one wrote, as a reader following the page would), each in a fresh namespace: a block
 carries its own imports. Each block is one test; selecting a later one runs the earlier ones
-first. The page promises that each block takes seconds, so each is given a generous time budget
-here (the shared 2-core machine and a cold numba cache make tighter ones flaky).
+first. No block is timed here: a wall-clock budget depends on the machine's load (the page's
+"seconds" are for a warm numba cache on an idle core; benchmarks/ measures speed).
 """
 
 from __future__ import annotations
 
 import os
 import re
-import time
 from pathlib import Path
 
 import pytest
@@ -19,7 +18,6 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 PAGE = ROOT / "docs" / "api.md"
 FENCE = re.compile(r"^```python[ \t]*\n(.*?)^```[ \t]*$", re.S | re.M)
-BUDGET_S = 120.0  # per block, numba compilation included; warm, each takes a few seconds
 
 
 def python_blocks(text: str) -> list[tuple[int, str]]:
@@ -44,7 +42,6 @@ def _run_block(i: int, workdir: Path) -> None:
         line, code = BLOCKS[j]
         here = os.getcwd()
         os.chdir(workdir)
-        t0 = time.perf_counter()
         try:
             exec(compile(code, f"{PAGE}:{line}", "exec"), {"__name__": "__api_example__"})
             _done[j] = None
@@ -52,9 +49,6 @@ def _run_block(i: int, workdir: Path) -> None:
             _done[j] = err
         finally:
             os.chdir(here)
-        if _done[j] is None:
-            took = time.perf_counter() - t0
-            assert took < BUDGET_S, f"docs/api.md block {j + 1} (line {line}) took {took:.0f} s"
     for j in range(i):
         if _done[j] is not None:
             pytest.fail(f"an earlier block of docs/api.md (block {j + 1}, line {BLOCKS[j][0]}) "

@@ -146,7 +146,8 @@ def test_energy_accounting_is_consistent(g3_runs):
     assert h["fe_plastic"][-1] >= 0.95 * d.sigma_c * h["eps_c_plastic"][-1] * d.c
 
 
-@pytest.mark.parametrize("attachment", ["unattached", "attached"])
+@pytest.mark.parametrize("attachment", ["unattached",
+                                        pytest.param("attached", marks=pytest.mark.slow)])
 def test_thick_block_impulsive_limit(attachment):
     # c_b/H = 50 (τ̄ ≈ 0.2): the load ends long before the wave reaches the foundation; the
     # unattached block bounces off with I_t → 2 I_0, the attached one oscillates about I_0
@@ -171,6 +172,22 @@ def test_thick_block_impulsive_limit(attachment):
         avg, periods, _ = I_t_avg(h["t"], h["I_t"], h["p_f"], sp.sand.p0)
         assert periods >= 5 and 0.9 < avg / I0 < 1.15
         assert h["I_t"].max() / I0 > 1.8  # the transient maximum equals the unattached one
+
+
+def test_attached_block_transmits_I0_on_average():
+    # the attached law of test_thick_block_impulsive_limit[attached] (slow tier) on a block
+    # 10 × thinner (c_b/H = 5: a tenth of the elements and of the period): an attached support
+    # transmits tension, so I_t oscillates about I_0 whatever the loading time (paper Fig. 11)
+    from sandslug.diagnostics import I_t_avg
+
+    sp = with_overrides(load_preset("block"), {"sand": {"width": 3e-3},
+                                               "target": {"cb_over_H": 5.0,
+                                                          "attachment": "attached"}})
+    r = run_coupled(sp)
+    h = r.history
+    assert r.info["momentum_balance_error"] < 1e-9
+    avg, periods, _ = I_t_avg(h["t"], h["I_t"], h["p_f"], sp.sand.p0)
+    assert periods >= 5 and 0.9 < avg / sp.sand.I0 < 1.15
 
 
 def test_a_disc_sent_back_by_the_departing_sand_is_caught_by_the_structure():

@@ -7,8 +7,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from sandslug.dem.arrays import (LATERAL_OPEN, LATERAL_PERIODIC, LATERAL_WALLS, Box, Discs, Pairs,
-                                 Walls)
+from sandslug.dem.arrays import LATERAL_OPEN, LATERAL_PERIODIC, Box, Discs, Pairs, Walls
 from sandslug.dem.integrate import compute_forces
 from sandslug.dem.laws.hooke import ContactModel
 from sandslug.dem.neighbours import all_pairs, build_pairs, displacement_halfdiag
@@ -117,7 +116,3 @@ def test_runaway_disc_does_not_blow_up_the_grid():
     pi, pj, _ = build_pairs(x, np.full(3, R), 0.1 * R, False, 0.0,
                             np.empty(0, np.int64), np.empty(0, np.int64), np.empty(0))
     assert list(zip(pi, pj)) == [(0, 2)]
-
-
-def test_lateral_constants_distinct():
-    assert len({LATERAL_OPEN, LATERAL_PERIODIC, LATERAL_WALLS}) == 3

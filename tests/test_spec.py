@@ -11,13 +11,23 @@ from sandslug.errors import SpecError
 from sandslug.pipeline import build_spec
 from sandslug.scenarios.targets.plate import CoreModulusWarning
 from sandslug.spec import (PRESET_NAMES, collision_time, damping_from_restitution, load_preset,
-                           load_spec_file, spec_from_dict, with_overrides)
+                           load_spec_file, preset_dict, spec_from_dict, with_overrides)
 
 
 @pytest.mark.parametrize("name", PRESET_NAMES)
 def test_presets_load(name):
+    """A preset's file names itself and every value it sets reaches the spec (none is dropped
+    or replaced by its base's)."""
+    raw = preset_dict(name)
     sp = load_preset(name)
-    assert sp.name == name
+    assert raw.get("name") == name == sp.name
+    for section, values in raw.items():
+        if not isinstance(values, dict):
+            continue
+        part = getattr(sp, section)
+        for key, value in values.items():
+            if not isinstance(value, dict):
+                assert getattr(part, key) == value, f"{name}: {section}.{key}"
 
 
 @pytest.mark.parametrize("name", ["G-I", "G-II", "G-III", "G-IV"])

@@ -7,14 +7,15 @@ internal forces f_int^n = Σ_e A_e B_e^T σ_e^n:
    the foundation contact, the velocity driver) modify v^{n+1/2} and the momentum they remove is
    their reaction impulse (:func:`_update_nodes`);
 2. x^{n+1} = x^n + dt v^{n+1/2};
-3. per element (one fused loop, :func:`_update_elements`): the velocity gradient
+3. per element (the element type's loop, from the registry :mod:`.elements`; the CST's is one
+   fused loop, ``cst.cst_elements``): the velocity gradient
    L = ∂v^{n+1/2}/∂x on the mid-step configuration x^{n+1/2}, D = sym L, W = skw L; the stress is
    rotated by the Hughes–Winget increment R = (I − dt W/2)^{−1}(I + dt W/2) (an objective
    Jaumann-type update: a rigid rotation, for which D = 0 exactly on the mid-step configuration,
    rotates the stress and creates none); the isotropic elastic predictor C:D dt is added and the
    element's constitutive law (:mod:`sandslug.fe.constitutive`, by material kind) returns it if
    it yields (the foam's over-stress flow (3.9) by an implicit backward-Euler update) and updates
-   the element's history; then f_int^{n+1} on x^{n+1} (the CST pieces: ``cst.py``). A quad mesh
+   the element's history; then f_int^{n+1} on x^{n+1} (``cst.py``). A quad mesh
    (``FEModelArrays.quad`` not empty) runs the selectively integrated quadrilateral's loop
    instead, the same steps per Gauss point, in passes over all the quads (``quad.py``).
 
@@ -27,7 +28,6 @@ Units SI; unit depth in x_3 (forces per metre, areas in m², energies in J/m).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numba as nb
@@ -37,16 +37,12 @@ from ..errors import BlowUpError, SandslugError
 from . import constitutive as C
 from . import materials as M
 from .arrays import FEArrays, FEModelArrays
-from .constitutive.elastic import predictor
-from .constitutive.layout import E, H_EPS, K_LAM, K_MU, KIND, N_EPS, NU, RHO
-from .cst import (
-    area2, area_before, element_gather, element_nodes, energy_density, hughes_winget, scatter_f_int,
-    velocity_gradient,
-)
+from .constitutive.layout import H_EPS, N_EPS, RHO
+from .elements import critical_dt as element_critical_dt
+from .elements import element_type
+from .elements import update as element_update
 from .mesh import Mesh
-from .quad import (
-    quad_critical_dt, quad_elastic_energy, quad_elements, quad_internal_forces, quad_scratch,
-)
+from .quad import quad_scratch
 from .supports import Supports
 
 # accumulator slots (state.acc)
@@ -169,56 +165,6 @@ def _update_nodes(fs, fm, f_ext, dt, last):
 # --------------------------------------------------------------------------------------------
 
 
-@nb.njit(cache=True, error_model="numpy")
-def _update_elements(fs, fm, mcon, law, dt, last):
-    """Kinematics, rotation, constitutive update and f_int^{n+1} of every element; books the
-    dissipation (and, on the last step, the elastic energy at t_n). 1 on an inverted element."""
-    x, v, sig, hist, f_int, acc = fs.x, fs.v, fs.sig, fs.hist, fs.f_int, fs.acc
-    tri, mat, mtab = fm.tri, fm.mat, fm.mtab
-    half = 0.5 * dt
-    eel = 0.0
-    dpl = 0.0
-    dvi = 0.0
-    for e in range(tri.shape[0]):
-        (n1, n2, n3, v1x, v1y, v2x, v2y, v3x, v3y,
-         x1, y1, x2, y2, x3, y3) = element_gather(x, v, tri, e)
-        L11, L12, L21, L22, a2m = velocity_gradient(x1, y1, x2, y2, x3, y3,
-                                                     v1x, v1y, v2x, v2y, v3x, v3y, half)
-        if not (a2m > 0.0):
-            acc[A_BAD] = e
-            return 1
-        d11 = L11 * dt
-        d22 = L22 * dt
-        g12 = (L12 + L21) * dt  # engineering shear increment 2 D_12 dt
-        s11 = sig[e, 0]
-        s22 = sig[e, 1]
-        s33 = sig[e, 2]
-        s12 = sig[e, 3]
-        r11, r22, r12 = hughes_winget(s11, s22, s12, dt, L12, L21)
-        k = mat[e]
-        if last:
-            # elastic energy of σ^n on x^n (for the balance at t_n)
-            an = area_before(x1, y1, x2, y2, x3, y3, v1x, v1y, v2x, v2y, v3x, v3y, dt)
-            eel += 0.5 * energy_density(s11, s22, s33, s12, mtab[k, E], mtab[k, NU]) * an
-        # the elastic predictor (every law's elasticity is isotropic)
-        t11, t22, t33, t12 = predictor(r11, r22, s33, r12, d11, d22, g12, mcon[k, K_LAM],
-                                       mcon[k, K_MU])
-        # new configuration x^{n+1}
-        a2 = area2(x1, y1, x2, y2, x3, y3)
-        if not (a2 > 0.0):
-            acc[A_BAD] = e
-            return 1
-        # the law's return; A at the step's mid-point
-        t11, t22, t33, t12, w_pl, w_vi = C.law_update(law[k], t11, t22, t33, t12, mtab, mcon, k,
-                                                      sig, hist, e, 0.25 * (a2 + a2m))
-        dvi += w_vi
-        dpl += w_pl
-        # internal forces f_int = A B^T σ on x^{n+1}
-        scatter_f_int(f_int, n1, n2, n3, x1, y1, x2, y2, x3, y3, t11, t22, t12)
-    _book(acc, eel, dpl, dvi, last)
-    return 0
-
-
 @nb.njit(cache=True, inline="always")
 def _book(acc, eel, dpl, dvi, last):
     """Either element loop's step into the accumulators: the dissipation, and on the last step
@@ -229,19 +175,6 @@ def _book(acc, eel, dpl, dvi, last):
         acc[A_EEL_N] = eel
         acc[A_L_DPL] = dpl
         acc[A_L_DVI] = dvi
-
-
-@nb.njit(cache=True, error_model="numpy")
-def _update_quads(fs, fm, mcon, law, scr, dt, last):
-    """The quad element loop (quad.py; ``scr`` its work arrays) with the CST loop's booking; 1 on
-    an inverted quad."""
-    bad, eel, dpl, dvi = quad_elements(fs, fm, mcon, law, scr, dt, last)
-    acc = fs.acc
-    if bad >= 0:
-        acc[A_BAD] = bad
-        return 1
-    _book(acc, eel, dpl, dvi, last)
-    return 0
 
 
 @nb.njit(cache=True)
@@ -256,10 +189,23 @@ def _all_finite(x, acc):
 
 @nb.njit(cache=True)
 def scratch(fm, mcon):
-    """The element loop's work arrays for many steps of the model ``fm`` (``mcon``: its
-    :func:`constitutive.constants`): quad.QuadScratch (empty for a triangle mesh). Allocated once
-    per kernel call, not per step."""
-    return quad_scratch(fm.mat if fm.quad.shape[0] > 0 else fm.mat[:0], mcon)
+    """The element loops' work arrays for many steps of the model ``fm`` (``mcon``: its
+    :func:`constitutive.constants`): quad.QuadScratch, sized for the model's quads (empty for a
+    triangle mesh: the CST loop needs none). Allocated once per kernel call, not per step."""
+    return quad_scratch(fm.mat[:fm.quad.shape[0]], mcon)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _update_elements(fs, fm, mcon, law, scr, dt, last):
+    """Step 3 by the registry (elements.py): the update of the element type the model's mesh
+    has; books its dissipation (and, on the last step, the elastic energy at t_n). 1 on an
+    inverted element (its index in acc[A_BAD])."""
+    bad, eel, dpl, dvi = element_update(fs, fm, mcon, law, scr, dt, last)
+    if bad >= 0:
+        fs.acc[A_BAD] = bad
+        return 1
+    _book(fs.acc, eel, dpl, dvi, last)
+    return 0
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -267,14 +213,10 @@ def advance_with(fs, fm, f_ext, dt, nsteps, scr, mcon, law):
     """:func:`advance` with the work arrays ``scr`` (:func:`scratch`) and the laws' constants
     ``mcon``, ``law`` of this dt (:func:`constitutive.constants`) given: a kernel that runs one
     structure step at a time (the coupled one) makes them once, not per step."""
-    quads = fm.quad.shape[0] > 0
     for step in range(nsteps):
         last = step == nsteps - 1
         _update_nodes(fs, fm, f_ext, dt, last)
-        if quads:
-            if _update_quads(fs, fm, mcon, law, scr, dt, last) != 0:
-                return 1
-        elif _update_elements(fs, fm, mcon, law, dt, last) != 0:
+        if _update_elements(fs, fm, mcon, law, scr, dt, last) != 0:
             return 1
         fs.acc[A_STEPS] += 1.0
     # a NaN anywhere reaches the positions within a step or two; check them once per call
@@ -292,68 +234,10 @@ def advance(fs, fm, f_ext, dt, nsteps):
 
 @nb.njit(cache=True)
 def critical_dt(fs, fm, foam_strain):
-    """:func:`_critical_dt` (or the quads' ``quad.quad_critical_dt``) of the structure as it is
-    (``fs``: FEArrays, ``fm``: FEModelArrays)."""
-    if fm.quad.shape[0] > 0:
-        return quad_critical_dt(fs.x, fm.quad, fm.mat, fm.mtab, fs.area0, foam_strain)
-    return _critical_dt(fs.x, fm.tri, fm.mat, fm.mtab, fs.area0, foam_strain)
-
-
-@nb.njit(cache=True)
-def _internal_forces(x, tri, sig, f_int):
-    f_int[:, :] = 0.0
-    for e in range(tri.shape[0]):
-        n1, n2, n3, x1, y1, x2, y2, x3, y3 = element_nodes(x, tri, e)
-        t11 = sig[e, 0]
-        t22 = sig[e, 1]
-        t12 = sig[e, 3]
-        scatter_f_int(f_int, n1, n2, n3, x1, y1, x2, y2, x3, y3, t11, t22, t12)
-
-
-@nb.njit(cache=True)
-def _elastic_energy(x, tri, mat, mtab, sig):
-    """Σ_e A_e ½ σ:L:σ (isotropic compliance, Eq. 3.11), on the current configuration."""
-    tot = 0.0
-    for e in range(tri.shape[0]):
-        n1 = tri[e, 0]
-        n2 = tri[e, 1]
-        n3 = tri[e, 2]
-        a = 0.5 * ((x[n2, 0] - x[n1, 0]) * (x[n3, 1] - x[n1, 1])
-                   - (x[n3, 0] - x[n1, 0]) * (x[n2, 1] - x[n1, 1]))
-        k = mat[e]
-        w = energy_density(sig[e, 0], sig[e, 1], sig[e, 2], sig[e, 3], mtab[k, E], mtab[k, NU])
-        tot += 0.5 * w * a
-    return tot
-
-
-@nb.njit(cache=True)
-def _critical_dt(x, tri, mat, mtab, area0, foam_strain):
-    """min over elements of h_e / c_p,e with h_e = 2A/longest edge on ``x``, the density ρ_0 A_0/A;
-    elements of a law that crushes (the foam) are taken compressed uniaxially by ``foam_strain``
-    if that is smaller."""
-    best = 1e300
-    for e in range(tri.shape[0]):
-        n1, n2, n3, x1, y1, x2, y2, x3, y3 = element_nodes(x, tri, e)
-        a2 = area2(x1, y1, x2, y2, x3, y3)
-        l1 = (x2 - x1) ** 2 + (y2 - y1) ** 2
-        l2 = (x3 - x2) ** 2 + (y3 - y2) ** 2
-        l3 = (x1 - x3) ** 2 + (y1 - y3) ** 2
-        lmax = math.sqrt(max(l1, max(l2, l3)))
-        if a2 <= 0.0:
-            return 0.0
-        h = a2 / lmax
-        k = mat[e]
-        E_ = mtab[k, E]
-        nu = mtab[k, NU]
-        rho = mtab[k, RHO] * area0[e] / (0.5 * a2)
-        cp = math.sqrt(E_ * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu) * rho))
-        dte = h / cp
-        if C.crushes(int(mtab[k, KIND])) and foam_strain > 0.0:
-            # thickness × (1 − ε), density / (1 − ε): dt × √(1 − ε)
-            dte *= math.sqrt(1.0 - foam_strain)
-        if dte < best:
-            best = dte
-    return best
+    """The critical dt (the element type's, elements.py) of the structure as it is (``fs``:
+    FEArrays, ``fm``: FEModelArrays); elements of a law that crushes taken crushed by
+    ``foam_strain`` (:func:`stable_dt`)."""
+    return element_critical_dt(fs, fm, foam_strain)
 
 
 # --------------------------------------------------------------------------------------------
@@ -488,10 +372,7 @@ def internal_forces(model: FEModel, state: FEState, out: np.ndarray | None = Non
     Also stores it in ``state.f_int`` (what :func:`step` uses) unless ``out`` is given.
     """
     f = state.f_int if out is None else out
-    if model.mesh.is_quad:
-        quad_internal_forces(state.x, model.mesh.quad, state.sig, f)
-    else:
-        _internal_forces(state.x, model.mesh.tri, state.sig, f)
+    element_type(model.mesh).internal_forces(state.x, model.mesh.elements, state.sig, f)
     return f
 
 
@@ -507,14 +388,9 @@ def stable_dt(mesh: Mesh, materials, x: np.ndarray | None = None, area0: np.ndar
     mtab = materials if isinstance(materials, np.ndarray) else M.table(list(materials))
     xx = mesh.x if x is None else x
     a0 = mesh.point_areas() if area0 is None else area0
-    fs = 0.0
-    if compressed:
-        foam_rows = mtab[mtab[:, M.KIND] == M.FOAM]
-        if len(foam_rows):
-            fs = min(0.95, 1.0 - math.exp(-float(foam_rows[:, M.EPS_D].max())) + 0.05)
-    if mesh.is_quad:
-        return float(quad_critical_dt(np.ascontiguousarray(xx), mesh.quad, mesh.mat, mtab, a0, fs))
-    return float(_critical_dt(np.ascontiguousarray(xx), mesh.tri, mesh.mat, mtab, a0, fs))
+    fs = C.crush_strain(mtab) if compressed else 0.0
+    return float(element_type(mesh).critical_dt(np.ascontiguousarray(xx), mesh.elements, mesh.mat,
+                                                mtab, a0, fs))
 
 
 def step(model: FEModel, state: FEState, dt: float, f_ext: np.ndarray | None = None,
@@ -560,10 +436,9 @@ def kinetic_energy(state: FEState) -> float:
 
 
 def elastic_energy(model: FEModel, state: FEState) -> float:
-    if model.mesh.is_quad:
-        return float(quad_elastic_energy(state.x, state.v, 0.0, model.mesh.quad, model.mesh.mat,
-                                         model.mtab, state.sig))
-    return float(_elastic_energy(state.x, model.mesh.tri, model.mesh.mat, model.mtab, state.sig))
+    mesh = model.mesh
+    return float(element_type(mesh).elastic_energy(state.x, state.v, 0.0, mesh.elements, mesh.mat,
+                                                   model.mtab, state.sig))
 
 
 def momentum(state: FEState) -> np.ndarray:

@@ -1,6 +1,7 @@
 """Constitutive laws of the FE engine behind one interface, dispatched by material kind.
 
-A law is one module here. For every element the solver (:func:`sandslug.fe.solver._update_elements`)
+A law is one module here. For every element the element loop (``sandslug.fe.cst.cst_elements``;
+the quads' ``quad.quad_elements`` per Gauss point)
 rotates σ^n objectively (Hughes–Winget), adds the isotropic elastic predictor C:D dt
 (:func:`.elastic.predictor`: every law's elasticity is isotropic, with E, ν of its row, which the
 solver's stored energy ½ σ:L:σ and critical dt assume), then asks the element's law — picked by
@@ -42,11 +43,11 @@ law (module)              what
    constructor returning a :class:`.layout.Material` with ``SandslugError`` on bad values,
    ``N_HIST`` (``j2``: 5, ε^p and then ε̄^p in ``H_EPS + 4``), ``CRUSHES``, a cheap ``yields``
    and the ``flow`` return;
-2. register it below: import it, append it to :data:`LAWS`, and add its branch to
-   :func:`prepare`, :func:`yields` and :func:`flow` (``if law == j2.LAW_ID: return j2.flow(...)``)
-   and, if ``CRUSHES``, to :func:`crushes` (:func:`law_returns` picks it up from
-   :data:`LAWS`); widen ``layout.N_COLS`` only if its parameters do
-   not fit;
+2. register it below: import it and append it to :data:`LAWS` — nothing else. :func:`prepare`,
+   :func:`yields` and :func:`flow` find a law's functions in that table (at compile time, by the
+   literal law id: no ``if`` chain to extend), :func:`crushes` and :func:`crush_strain` read its
+   ``CRUSHES`` / ``crush_strain``, and the element loops compile one version of their law step
+   per entry of :data:`RETURNING`; widen ``layout.N_COLS`` only if its parameters do not fit;
 3. a material of the new kind then works in every scenario (block, plate, coupled): the mesh's
    material id picks it per element; test it in ``tests/test_fe_*.py``.
 
@@ -66,6 +67,7 @@ from .layout import (
     E, K0, K_LAM, K_MU, KIND, N_COLS, N_EPS, NU, P0, RHO, Material, material, table,
 )
 
+# the registry: a law's place here is its LAW_ID (the KIND column of its material rows)
 LAWS = (elastic, foam_overstress, j2)
 ELASTIC = elastic.LAW_ID
 FOAM = foam_overstress.LAW_ID
@@ -73,26 +75,56 @@ J2 = j2.LAW_ID
 N_CON = max(K0 + law.N_CON for law in LAWS)
 N_HIST = max(N_EPS, max(law.N_HIST for law in LAWS))
 BY_NAME = {law.NAME: law for law in LAWS}
-# the laws whose trial stress may be returned (all but the elastic one): :func:`law_returns`
-# compiles its rows' loop once for each
+LAW_IDS = tuple(law.LAW_ID for law in LAWS)
+# the laws whose trial stress may be returned (all but the elastic one): the element loops
+# compile their law step once for each (literal_unroll), with the law's id a constant
 RETURNING = tuple(law.LAW_ID for law in LAWS if law is not elastic)
+# per law id: whether the critical dt must allow for crushed elements
+CRUSHES = tuple(bool(law.CRUSHES) for law in LAWS)
 
 for _i, _law in enumerate(LAWS):
     assert _law.LAW_ID == _i, f"{_law.NAME}: LAW_ID {_law.LAW_ID} != its place {_i} in LAWS"
+    assert not _law.CRUSHES or callable(getattr(_law, "crush_strain", None)), \
+        f"{_law.NAME}: CRUSHES needs crush_strain(row)"
 
-__all__ = ["LAWS", "ELASTIC", "FOAM", "J2", "N_CON", "N_HIST", "BY_NAME", "RETURNING", "constants",
-           "yields", "flow", "law_returns", "crushes", "elastic", "foam_overstress", "j2",
-           "Material", "material", "table", "RHO", "E", "NU", "KIND", "P0", "N_COLS"]
+__all__ = ["LAWS", "ELASTIC", "FOAM", "J2", "N_CON", "N_HIST", "BY_NAME", "LAW_IDS", "RETURNING",
+           "CRUSHES", "constants", "prepare", "yields", "flow", "law_step", "law_returns",
+           "crushes", "crush_strain", "elastic", "foam_overstress", "j2", "Material", "material",
+           "table", "RHO", "E", "NU", "KIND", "P0", "N_COLS"]
 
 
-@nb.njit(cache=True, inline="always")
-def prepare(law, mtab, k, dt, mcon):
-    if law == FOAM:
-        foam_overstress.prepare(mtab, k, dt, mcon)
-    elif law == J2:
-        j2.prepare(mtab, k, dt, mcon)
-    else:
-        elastic.prepare(mtab, k, dt, mcon)
+# --------------------------------------------------------------------------------------------
+# dispatch by the registry: prepare, yields and flow are written from LAWS when this module is
+# imported, each the chain "law == 0: LAWS[0]'s function, law == 1: …" (njit, inlined), so that
+# registering a law in LAWS is the whole of its dispatch. A literal id leaves one branch (LLVM
+# folds the rest); a run-time id (an array entry) runs the chain. (Through numba overloads
+# instead, the law's function was called, not inlined, in the CST loop: 1.3 × slower.)
+# --------------------------------------------------------------------------------------------
+
+
+def _dispatcher(name: str, params: str, doc: str, error_model: str = "python"):
+    """The njit function ``name(law, <params>)`` that calls ``LAWS[law].<name>(<params>)``."""
+    lines = [f"def {name}(law, {params}):"]
+    for law in LAWS:
+        lines += [f"    if law == {law.LAW_ID}:", f"        return L{law.LAW_ID}.{name}({params})"]
+    lines.append(f"    return L0.{name}({params})  # not reached for a table FEModel accepted")
+    ns = {f"L{law.LAW_ID}": law for law in LAWS}
+    exec(compile("\n".join(lines) + "\n", f"<sandslug.fe.constitutive.{name}>", "exec"), ns)  # noqa: S102
+    fn = ns[name]
+    fn.__doc__ = doc
+    fn.__module__ = __name__
+    return nb.njit(inline="always", error_model=error_model)(fn)
+
+
+prepare = _dispatcher("prepare", "mtab, k, dt, mcon",
+                      "Fill law ``law``'s per-call constants of material k (its module's "
+                      "``prepare``).", "numpy")
+yields = _dispatcher("yields", "t11, t22, t33, t12, mtab, k, hist, e",
+                     "Whether the elastic trial stress of element e (material k) leaves law "
+                     "``law``'s elastic range (then :func:`flow` returns it).")
+flow = _dispatcher("flow", "t11, t22, t33, t12, mtab, mcon, k, hist, e",
+                   "Law ``law``'s return of a trial stress that :func:`yields`: (σ11, σ22, σ33, "
+                   "σ12, w_p, w_v, flowed); updates ``hist[e]``.", "numpy")
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -111,69 +143,32 @@ def constants(mtab, dt):
     return mcon, law
 
 
-@nb.njit(cache=True, inline="always")
-def yields(law, t11, t22, t33, t12, mtab, k, hist, e):
-    """Whether the elastic trial stress of element e (material k) leaves the law's elastic
-    range (then :func:`flow` returns it)."""
-    if law == FOAM:
-        return foam_overstress.yields(t11, t22, t33, t12, mtab, k, hist, e)
-    if law == J2:
-        return j2.yields(t11, t22, t33, t12, mtab, k, hist, e)
-    return elastic.yields(t11, t22, t33, t12, mtab, k, hist, e)
-
-
 @nb.njit(cache=True, inline="always", error_model="numpy")
-def flow(law, t11, t22, t33, t12, mtab, mcon, k, hist, e):
-    """The law's return of a trial stress that :func:`yields`: (σ11, σ22, σ33, σ12, w_p, w_v,
-    flowed); updates ``hist[e]``."""
-    if law == FOAM:
-        return foam_overstress.flow(t11, t22, t33, t12, mtab, mcon, k, hist, e)
-    if law == J2:
-        return j2.flow(t11, t22, t33, t12, mtab, mcon, k, hist, e)
-    return elastic.flow(t11, t22, t33, t12, mtab, mcon, k, hist, e)
+def law_step(lk, t11, t22, t33, t12, mtab, mcon, k, hist, row, vol, dpl, dvi):
+    """The trial stress of row ``row`` (an element, or a quad's Gauss point; material k of law
+    ``lk``) through its law, and the step's dissipation over the row's mid-step area ``vol``
+    added to the running sums: (σ11, σ22, σ33, σ12, dpl + w_p − w_v, dvi + w_v), the sums
+    untouched where it did not flow (an elastic row returns its trial stress at once).
 
-
-@nb.njit(cache=True, inline="always", error_model="numpy")
-def law_return(law, t11, t22, t33, t12, mtab, mcon, k, hist, row, vol):
-    """The trial stress of row ``row`` (an element, or a quad's Gauss point) through its law:
-    (σ11, σ22, σ33, σ12, plastic, viscous), the stress and the step's plastic (w_p − w_v) and
-    viscous (w_v) dissipation over the row's mid-step area ``vol`` (0 where it did not flow):
-    the CST loop's booking (through :func:`law_update`); the quad loop's, :func:`law_returns`,
-    does the same arithmetic in :func:`_book_row`. The elastic law returns at once
-    (its trial stress is the answer): ~30 % of an elastic element's step otherwise."""
-    if law == ELASTIC:
-        return t11, t22, t33, t12, 0.0, 0.0
-    if yields(law, t11, t22, t33, t12, mtab, k, hist, row):
-        t11, t22, t33, t12, wp, wv, flowed = flow(law, t11, t22, t33, t12, mtab, mcon, k, hist,
+    The dissipation is added only where a row flowed: a return with several exits that added a
+    zero dissipation for every other row made the CST plate step 1.3 × slower (issue 25)."""
+    if yields(lk, t11, t22, t33, t12, mtab, k, hist, row):
+        t11, t22, t33, t12, wp, wv, flowed = flow(lk, t11, t22, t33, t12, mtab, mcon, k, hist,
                                                   row)
         if flowed:
             wp = wp * vol
             wv = wv * vol
-            return t11, t22, t33, t12, wp - wv, wv
-    return t11, t22, t33, t12, 0.0, 0.0
-
-
-@nb.njit(cache=True, inline="always", error_model="numpy")
-def _book_row(T, A, o, r, t11, t22, t33, t12, wp, wv, flowed, dpl, dvi):
-    """A returned row's stress into T[o … o + 3] and its dissipation (over A[r]) onto (dpl, dvi),
-    as :func:`law_return` books it."""
-    T[o] = t11
-    T[o + 1] = t22
-    T[o + 2] = t33
-    T[o + 3] = t12
-    if flowed:
-        wp = wp * A[r]
-        wv = wv * A[r]
-        return dpl + (wp - wv), dvi + wv
-    return dpl, dvi
+            dvi += wv
+            dpl += wp - wv
+    return t11, t22, t33, t12, dpl, dvi
 
 
 @nb.njit(cache=True, error_model="numpy")
 def law_returns(T, A, hist, mat, law, mtab, mcon, per):
-    """:func:`law_return` of every row at once: element e (material ``mat[e]``) owns the ``per``
+    """:func:`law_step` of every row at once: element e (material ``mat[e]``) owns the ``per``
     rows per·e … per·e + per − 1 (a quad's four Gauss points: per = 4), their trial stresses
     T[4r … 4r + 3] (flat) returned in place, A[r] their mid-step areas; returns the plastic and
-    the viscous dissipation, added in row order (as law_return's, one row at a time).
+    the viscous dissipation, added in row order.
 
     The rows' loop is compiled once per law of :data:`RETURNING`, with the law's id a constant
     (``literal_unroll``), so the compiler keeps only that law's code in it: a loop whose body may
@@ -188,29 +183,25 @@ def law_returns(T, A, hist, mat, law, mtab, mcon, per):
             if lk == lid:
                 for r in range(per * e, per * e + per):
                     o = 4 * r
-                    if yields(lid, T[o], T[o + 1], T[o + 2], T[o + 3], mtab, k, hist, r):
-                        t11, t22, t33, t12, wp, wv, flowed = flow(lid, T[o], T[o + 1], T[o + 2],
-                                                                  T[o + 3], mtab, mcon, k, hist,
-                                                                  r)
-                        dpl, dvi = _book_row(T, A, o, r, t11, t22, t33, t12, wp, wv, flowed,
-                                             dpl, dvi)
+                    T[o], T[o + 1], T[o + 2], T[o + 3], dpl, dvi = law_step(
+                        lid, T[o], T[o + 1], T[o + 2], T[o + 3], mtab, mcon, k, hist, r, A[r],
+                        dpl, dvi)
     return dpl, dvi
-
-
-@nb.njit(cache=True, inline="always", error_model="numpy")
-def law_update(law, t11, t22, t33, t12, mtab, mcon, k, sig, hist, row, vol):
-    """:func:`law_return`, the stress written to ``sig[row]`` too: the CST loop's constitutive
-    update of one row (returns what law_return does; the quad loop's is :func:`law_returns`)."""
-    t11, t22, t33, t12, w_pl, w_vi = law_return(law, t11, t22, t33, t12, mtab, mcon, k, hist,
-                                                row, vol)
-    sig[row, 0] = t11
-    sig[row, 1] = t22
-    sig[row, 2] = t33
-    sig[row, 3] = t12
-    return t11, t22, t33, t12, w_pl, w_vi
 
 
 @nb.njit(cache=True, inline="always")
 def crushes(law):
-    """Whether the critical dt of this law must allow for crushed elements (CRUSHES)."""
-    return law == FOAM
+    """Whether the critical dt of this law must allow for crushed elements (its CRUSHES)."""
+    return CRUSHES[law]
+
+
+def crush_strain(mtab) -> float:
+    """The largest uniaxial strain an element of the material table ``mtab`` reaches crushed
+    (0 where no law :func:`crushes`): what ``solver.stable_dt`` allows for, from each crushing
+    law's ``crush_strain(row)``."""
+    worst = 0.0
+    for row in np.asarray(mtab):
+        law = LAWS[int(row[KIND])]
+        if law.CRUSHES:
+            worst = max(worst, float(law.crush_strain(row)))
+    return worst

@@ -214,3 +214,9 @@ def flow(t11, t22, t33, t12, mtab, mcon, k, hist, e):
         wv = kd * (p1 * p1 + p2 * p2 + p3 * p3 + pg * pg)
         return t11, t22, t33, t12, wp, wv, True
     return t11, t22, t33, t12, 0.0, 0.0, False
+
+
+def crush_strain(row) -> float:
+    """The uniaxial strain of a crushed element of this material, for the critical dt (the
+    registry's ``CRUSHES`` interface): ε_D + 0.05 (at most 0.95), ε_D nominal."""
+    return min(0.95, 1.0 - math.exp(-float(row[EPS_D])) + 0.05)
