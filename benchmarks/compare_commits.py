@@ -1,7 +1,7 @@
 """One benchmark at two commits, in alternating processes: the ratio HEAD / BASE of its rate.
 
     python benchmarks/compare_commits.py BASE HEAD [--bench fe] [--repeats 5] [--metric KEY]
-                                         [-- ARGS...]
+                                         [-- ARGS...]   (ARGS: the benchmark's own options)
 
 BASE and HEAD are anything ``git rev-parse`` reads (a commit, a branch, ``HEAD~3``) or ``.`` for
 the working tree as it is (uncommitted edits included). Each commit's sources are exported with
@@ -39,6 +39,11 @@ METRICS = {
 }
 
 
+def _fail(msg: str):
+    print(f"error: {msg}", file=sys.stderr)
+    raise SystemExit(2)
+
+
 def _git(repo: Path, *args: str) -> str:
     return subprocess.run(["git", "-C", str(repo), *args], check=True, capture_output=True,
                           text=True).stdout.strip()
@@ -56,7 +61,10 @@ def export(repo: Path, rev: str, dest: Path) -> str:
                 out.parent.mkdir(parents=True, exist_ok=True)
                 out.write_bytes(src.read_bytes())
         return "working tree at " + _git(repo, "rev-parse", "HEAD")
-    sha = _git(repo, "rev-parse", "--verify", rev + "^{commit}")
+    try:
+        sha = _git(repo, "rev-parse", "--verify", rev + "^{commit}")
+    except subprocess.CalledProcessError:
+        _fail(f"{rev!r} is no commit of {repo} (a hash, branch, tag, or '.')")
     tar = subprocess.run(["git", "-C", str(repo), "archive", sha], check=True,
                          capture_output=True).stdout
     subprocess.run(["tar", "-x", "-C", str(dest)], input=tar, check=True)
@@ -68,7 +76,7 @@ def run_once(root: Path, bench: str, metric: str, args: list[str]) -> float:
     p = subprocess.run([sys.executable, str(root / "benchmarks" / f"{bench}.py"), "--json", *args],
                        cwd=root, env=env, capture_output=True, text=True)
     if p.returncode != 0:
-        raise SystemExit(f"error: {bench} at {root} failed (rc {p.returncode}):\n{p.stderr[-2000:]}")
+        _fail(f"{bench} at {root} failed (rc {p.returncode}); its stderr ends:\n{p.stderr[-2000:]}")
     return float(json.loads(p.stdout.strip().splitlines()[-1])[metric])
 
 
@@ -83,8 +91,10 @@ def main(argv=None) -> int:
     ap.add_argument("--bench", default="fe", help="benchmarks/<bench>.py (default fe)")
     ap.add_argument("--repeats", type=int, default=5, help="timed runs per side (default 5)")
     ap.add_argument("--metric", default=None, help="the JSON key to compare (default per bench)")
-    ap.add_argument("bench_args", nargs="*", help="passed to the benchmark (after --)")
-    a = ap.parse_args(argv)
+    argv = list(sys.argv[1:] if argv is None else argv)
+    cut = argv.index("--") if "--" in argv else len(argv)
+    a = ap.parse_args(argv[:cut])
+    a.bench_args = argv[cut + 1:]  # after --: passed to the benchmark
     metric = a.metric or METRICS.get(a.bench)
     if metric is None:
         ap.error(f"--metric is needed for --bench {a.bench!r} (known: {', '.join(METRICS)})")

@@ -33,13 +33,15 @@ def _close(a, b, path=""):
         assert a == b, f"{path}: {b!r} != {a!r}"
 
 
-# the longest case (73 s on CI's two cores; its physics is tests/test_coupled.py's attached
-# thick block): run with -m slow
-SLOW_CASES = {"block-50-attached"}
+# the fast tier (make test) keeps one case of each kind of run, the cheapest: the rigid target,
+# the pulse-loaded block and plate, a coupled plate; the golden set as a whole is the slow
+# tier's (make test-all; the acceptance-size coupled runs took 10–112 s each on the loaded
+# 2-core machine, 0.4 of the fast tier)
+FAST_CASES = {"rigid", "block-pulse", "plate-pulse", "G-III-unattached"}
 
 
-@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow) if n in SLOW_CASES
-                                  else n for n in sorted(CASES)])
+@pytest.mark.parametrize("name", [n if n in FAST_CASES else pytest.param(n, marks=pytest.mark.slow)
+                                  for n in sorted(CASES)])
 def test_preset_golden(name, tmp_path):
     got = run_case(name, CASES[name], tmp_path)
     ref = GOLDEN[name]

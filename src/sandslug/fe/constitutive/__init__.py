@@ -150,8 +150,9 @@ def law_step(lk, t11, t22, t33, t12, mtab, mcon, k, hist, row, vol, dpl, dvi):
     added to the running sums: (σ11, σ22, σ33, σ12, dpl + w_p − w_v, dvi + w_v), the sums
     untouched where it did not flow (an elastic row returns its trial stress at once).
 
-    The dissipation is added only where a row flowed: a return with several exits that added a
-    zero dissipation for every other row made the CST plate step 1.3 × slower (issue 25)."""
+    The quads' law step (:func:`law_returns`, ``lk`` literal); the CST loop
+    (``cst.cst_elements``) writes the same arithmetic inline, which measured faster there.
+    The dissipation is added only where a row flowed."""
     if yields(lk, t11, t22, t33, t12, mtab, k, hist, row):
         t11, t22, t33, t12, wp, wv, flowed = flow(lk, t11, t22, t33, t12, mtab, mcon, k, hist,
                                                   row)
