@@ -6,13 +6,20 @@ that blows up exits 3 after keeping what it wrote; an interrupted run exits 130.
 
 from __future__ import annotations
 
-import json
-import sys
-from pathlib import Path
-from typing import List, Optional
+import signal as _signal
 
-import click
-import typer
+# a script's background job starts with SIGINT ignored: honour it from here on (main() installs
+# the handlers of both SIGINT and SIGTERM before any heavy import)
+if _signal.getsignal(_signal.SIGINT) == _signal.SIG_IGN:
+    _signal.signal(_signal.SIGINT, _signal.default_int_handler)
+
+import json  # noqa: E402
+import sys  # noqa: E402
+from pathlib import Path  # noqa: E402
+from typing import List, Optional  # noqa: E402
+
+import click  # noqa: E402
+import typer  # noqa: E402
 
 try:  # typer >= 0.20 vendors its own click
     from typer._click import exceptions as _tce
@@ -27,19 +34,13 @@ except ImportError:  # pragma: no cover
 
 from . import __version__
 from . import params as P
-from .driver import Interrupted
-from .errors import BlowUpError, SandslugError, SpecError
-from .io import prepare_output_dir
-from .library import cores
-from .lumped import solve
-from .pipeline import build_spec, lumped_summary, map_marks, simulate_to
+from .errors import BlowUpError, Interrupted, SandslugError, SpecError, Terminated
+from .presets import PRESET_NAMES
 from .progress import time_bar
-from .spec import PRESET_NAMES, load_spec_file
-from .studies.regime_maps import write_map
-from .seeds import check_seeds
-from .sweep import load_sweep, run_sweep
-from .design import load_design, run_design
-from .design.compare import compare as compare_runs, table_lines
+
+# Everything heavy (numba kernels, scipy, matplotlib, xarray, dask, optuna, and the spec, which
+# imports the target kinds) is imported inside the command that uses it: --help, --version and
+# an error in the arguments answer at once (tests/test_cli_startup.py checks the module list).
 
 app = typer.Typer(
     add_completion=False,
@@ -103,6 +104,9 @@ def lumped(
     also prints the answer in SI units: the stroke, the times in seconds, I_t in N s/m², the areal
     mass (per unit area of plate; 2D: per metre of depth).
     """
+    from .pipeline import lumped_summary
+    from .spec import load_spec_file
+
     groups = {"--sigma-bar": sigma_bar, "--H-bar": H_bar, "--psi": psi, "--m-bar": m_bar,
               "--rho-bar": rho_bar, "--eps-D": eps_D, "--rho-max": rho_max}
     if spec_file is not None:
@@ -110,8 +114,15 @@ def lumped(
         if given:
             raise SandslugError(f"give the plate by --spec FILE or by its groups, not both: drop "
                                 f"{', '.join(given)} (the spec file fixes them)", "spec")
-        d = lumped_summary(load_spec_file(spec_file), source=str(spec_file))
+        sp = load_spec_file(spec_file)
+        from .plausible import unit_slips
+
+        for w in unit_slips(sp):  # the same lines as simulate's
+            _warn(w)
+        d = lumped_summary(sp, source=str(spec_file))
     else:
+        from .lumped import solve
+
         if sigma_bar is None or H_bar is None:
             raise SandslugError("give --sigma-bar and --H-bar (the plate's groups), or --spec FILE",
                                 "sigma_bar")
@@ -205,6 +216,10 @@ def map_(
     """Regime map (Fig. 5): DIR/regime_map.nc and DIR/regime_map.png, with --mark plates."""
     if n < 2 or n > 5000:
         raise SandslugError(f"--n = {n} must lie in [2, 5000]", "n")
+    from .io import prepare_output_dir
+    from .pipeline import map_marks
+    from .studies.regime_maps import write_map
+
     mm = map_marks(mark, {"psi": psi, "m_bar": m_bar, "rho_bar": rho_bar, "eps_D": eps_D,
                           "rho_max": rho_max})
     for w in mm["warnings"]:
@@ -256,13 +271,19 @@ def simulate(
                                                    help="Steps between checkpoints (for "
                                                         "sandslug resume)."),
     overwrite: bool = OverwriteOpt,
+    force: bool = typer.Option(False, "--force",
+                               help="Run even beyond the plausibility limits (run.max_particles, "
+                                    "run.max_elements, memory, days)."),
 ):
     """Run a scenario: history.csv/.nc, summary.json and plots in --out."""
+    from .pipeline import build_spec, simulate_to
+
     if checkpoint_every is not None:
         sets = list(sets) + [f"run.checkpoint_every={checkpoint_every}"]
     sp = build_spec(spec_file, preset, attachment, t_end_bar, cb_over_H, frames, sets, t_end)
     with time_bar(sp.name) as cb:
-        s = simulate_to(out, sp, overwrite, progress=cb)
+        s = simulate_to(out, sp, overwrite, progress=cb, force=force,
+                        notify=lambda line: print(line, file=sys.stderr, flush=True))
     typer.echo(console_line(s, core=sp.target.kind == "plate"))
     shown = set(sp.target.checks(sp.sand))  # already printed as Python warnings
     for w in s.get("warnings", []):
@@ -311,6 +332,7 @@ def export_lammps(
 ):
     """Write a LAMMPS input and data file for the same slug (cross-check against LAMMPS)."""
     from .io import prepare_output_dir
+    from .pipeline import build_spec
 
     sp = build_spec(spec_file, preset)
     if sp.target.has_structure:  # LAMMPS gets the discs only: a target without a structure
@@ -340,20 +362,23 @@ def sweep(
     """Run a parameter sweep on Dask: DIR/points/<key>/, DIR/results.nc (re-run to resume)."""
     if workers < 0:
         raise SandslugError(f"--workers {workers} must be >= 0", "workers")
+    from .seeds import check_seeds
+    from .sweep import load_sweep, run_sweep
+
     sw = load_sweep(sweep_file)
     if seeds is not None:
         sw = sw.with_seeds(check_seeds(seeds, "--seeds"))
     out.mkdir(parents=True, exist_ok=True)
     try:
         r = run_sweep(sw, out, workers=workers, scheduler=scheduler)
-    except (KeyboardInterrupt, Interrupted):
+    except (KeyboardInterrupt, Interrupted) as e:
         keys = set(k for ks in sw.keys() for k in ks)
         done = sum((out / "points" / k / "summary.json").exists() for k in keys)
         what = "points" if sw.seeds == 1 else f"runs ({len(sw.specs)} points × {sw.seeds} seeds)"
         raise CommandInterrupted(
             f"sweep interrupted: {done} of {len(keys)} {what} finished (kept in "
             f"{out / 'points'}); the same command goes on: sandslug sweep {sweep_file} --out "
-            f"{out}" + (f" --seeds {seeds}" if seeds is not None else "")) from None
+            f"{out}" + (f" --seeds {seeds}" if seeds is not None else ""), e) from None
     what = (f"{r['points']} points" if sw.seeds == 1 else
             f"{r['points']} points × {sw.seeds} seeds = {r['runs']} runs")
     typer.echo(f"{what}: {r['skipped']} already done, {r['ran']} ran, "
@@ -378,14 +403,16 @@ def design(
 ):
     """Search designs (Optuna; lumped screen; runs as sweep points): DIR/designs.csv, designs.nc,
     best.toml, report.html (re-run to resume)."""
+    from .design import load_design, run_design
+
     d = load_design(design_file)
     try:
         r = run_design(d, out, workers=workers, scheduler=scheduler)
-    except (KeyboardInterrupt, Interrupted):
+    except (KeyboardInterrupt, Interrupted) as e:
         raise CommandInterrupted(
             f"design search interrupted: the finished evaluations are kept in {out} "
             f"(designs.csv); the same command goes on: sandslug design {design_file} --out "
-            f"{out}") from None
+            f"{out}", e) from None
     typer.echo(f"{r['evaluated']} evaluations ({r['done']} done, {r['failed']} failed), "
                f"{r['screened']} screened out by the lumped model, {r['invalid']} invalid; "
                f"{r['ran']} coupled runs now, {r['reused']} reused")
@@ -414,6 +441,8 @@ def compare(
     DIR/compare.png (p_t, I_t, ε_c against t)."""
     from rich.console import Console
     from rich.table import Table
+
+    from .design.compare import compare as compare_runs, table_lines
 
     rows, files = compare_runs(list(dirs), out)
     head, cells = table_lines(rows)
@@ -449,6 +478,8 @@ def reproduce(
     if workers < 0:
         raise SandslugError(f"--workers {workers} must be >= 0", "workers")
     if seeds is not None:
+        from .seeds import check_seeds
+
         check_seeds(seeds, "--seeds")
     out.mkdir(parents=True, exist_ok=True)
     files = _reproduce(list(figs or ["all"]), out, quick=quick, workers=workers,
@@ -461,6 +492,7 @@ def resume(run_dir: Path = typer.Argument(..., metavar="DIR",
                                            help="A run folder with checkpoints.")):
     """Continue an interrupted run from DIR/checkpoints/ to the same result."""
     from .driver import CHECKPOINT, resume_state
+    from .pipeline import simulate_to
     from .spec import spec_from_dict
 
     ck = run_dir / "checkpoints" / CHECKPOINT
@@ -485,6 +517,8 @@ def materials(as_json: bool = typer.Option(False, "--json", help="Print a JSON l
 
     Use one in a spec as ``target.core_material = "NAME"`` (any of its values may be overridden).
     """
+    from .library import cores
+
     rows = cores.as_json_list()
     if as_json:
         typer.echo(json.dumps(rows, indent=1))
@@ -493,12 +527,15 @@ def materials(as_json: bool = typer.Option(False, "--json", help="Print a JSON l
     from rich.table import Table
 
     t = Table(title="core materials (quasi-static data; SI)")
-    for c in ("name", "family", "ρ_c kg/m³", "σ_c MPa", "E_c MPa", "ε_D"):
-        t.add_column(c, justify="left" if c in ("name", "family") else "right")
+    for c in ("name", "family", "ρ_c kg/m³", "σ_c MPa", "E_c MPa", "ε_D"):  # names never cut:
+        t.add_column(c, justify="left" if c in ("name", "family") else "right",  # they are typed
+                     no_wrap=c in ("name", "family"))
     for r in rows:
         t.add_row(r["name"], r.get("family", ""), f"{r['density']:g}", f"{r['strength'] / 1e6:.3g}",
                   f"{r['modulus'] / 1e6:.4g}", f"{r['eps_D']:.2f}")
-    Console().print(t)
+    con = Console()
+    con.width = max(con.width, 100)  # a narrow (or no) terminal: wider lines, never cut names
+    con.print(t)
 
 
 @app.command(short_help="The built-in tour: regime maps, Fig. 6 and coupled runs.")
@@ -520,9 +557,22 @@ def demo(
 
 
 class CommandInterrupted(Exception):
-    """A command other than simulate stopped by Ctrl-C/SIGTERM: its one-line message, exit 130."""
+    """A command other than simulate stopped by Ctrl-C/SIGTERM: its one-line message, exit 130
+    (SIGINT) or 143 (SIGTERM), from the interruption ``cause``."""
 
-    exit_code = 130
+    def __init__(self, message: str, cause: BaseException | None = None):
+        super().__init__(message)
+        self.exit_code = _exit_code_of(cause)
+
+
+def _exit_code_of(e: BaseException | None) -> int:
+    """130 for Ctrl-C, 143 for SIGTERM (also where click wrapped it in an Abort)."""
+    while e is not None:
+        code = getattr(e, "exit_code", None)
+        if isinstance(e, (Terminated, Interrupted, CommandInterrupted)) and code:
+            return code
+        e = e.__cause__ or e.__context__
+    return _SIGNALLED["code"]
 
 
 def interrupted_message(e: Interrupted) -> str:
@@ -537,8 +587,17 @@ def interrupted_message(e: Interrupted) -> str:
             f"--checkpoint-every STEPS to be able to resume")
 
 
-def _sigterm_as_interrupt(signum, frame):
+_SIGNALLED = {"code": 130}  # typer turns a KeyboardInterrupt into Exit(130): which signal it was
+
+
+def _sigint(signum, frame):
+    _SIGNALLED["code"] = 130
     raise KeyboardInterrupt
+
+
+def _sigterm(signum, frame):
+    _SIGNALLED["code"] = 143
+    raise Terminated
 
 
 def _one_line_warning(message, category, filename, lineno, file=None, line=None):
@@ -552,8 +611,11 @@ def main(argv: Optional[list] = None) -> None:
 
     warnings.showwarning = _one_line_warning
 
-    # outside the time loop (which checkpoints first) SIGTERM ends the command like Ctrl-C
-    signal.signal(signal.SIGTERM, _sigterm_as_interrupt)
+    # in every phase outside the time loop (which checkpoints first: sandslug.driver) SIGINT
+    # and SIGTERM end the command, even where SIGINT came in ignored (a background job of a
+    # script); the heavy imports happen after this, inside the commands
+    signal.signal(signal.SIGINT, _sigint)
+    signal.signal(signal.SIGTERM, _sigterm)
     try:
         rv = app(args=argv, prog_name="sandslug", standalone_mode=False)
     except SandslugError as e:
@@ -575,11 +637,13 @@ def main(argv: Optional[list] = None) -> None:
     except Interrupted as e:
         print(f"error: {interrupted_message(e)}", file=sys.stderr)
         sys.exit(e.exit_code)
-    except (*_ABORT, KeyboardInterrupt):
-        print("error: interrupted", file=sys.stderr)
-        sys.exit(130)
+    except (*_ABORT, KeyboardInterrupt) as e:
+        code = _exit_code_of(e)
+        print("error: interrupted" + (" (SIGTERM)" if code == 143 else ""), file=sys.stderr)
+        sys.exit(code)
     if rv == 130:  # typer turns a KeyboardInterrupt (or our SIGTERM) into Exit(130)
-        print("error: interrupted", file=sys.stderr)
+        rv = _SIGNALLED["code"]
+        print("error: interrupted" + (" (SIGTERM)" if rv == 143 else ""), file=sys.stderr)
     sys.exit(rv if isinstance(rv, int) else 0)
 
 

@@ -22,7 +22,7 @@ from typing import Protocol
 
 import numpy as np
 
-from .errors import BlowUpError
+from .errors import BlowUpError, Interrupted  # noqa: F401  (Interrupted: re-exported)
 from .io import atomic_path
 from .result import Frame, Progress, SimResult
 
@@ -49,20 +49,6 @@ class Stepper(Protocol):
     def frame(self) -> Frame: ...
 
     def info(self) -> dict: ...
-
-
-class Interrupted(Exception):
-    """A run stopped by SIGINT/SIGTERM after writing its checkpoint."""
-
-    exit_code = 130
-
-    def __init__(self, t: float, n_steps: int, path: Path | None):
-        super().__init__(f"interrupted at t = {t:.6g} s (step {n_steps})")
-        self.t = t
-        self.n_steps = n_steps
-        self.path = path  # the checkpoint written, or None
-        self.history: dict = {}  # the samples taken so far (the pipeline keeps them)
-        self.run_dir: Path | None = None  # set by the pipeline
 
 
 @contextmanager
@@ -178,7 +164,7 @@ def drive(stepper: Stepper, t_end: float, sample_dt: float, progress: Progress =
             if flag["sig"] is not None:
                 if ckpt is not None:
                     write_checkpoint(ckpt, stepper, hist, frames_done)
-                err = Interrupted(stepper.t, stepper.n_steps, ckpt)
+                err = Interrupted(stepper.t, stepper.n_steps, ckpt, flag["sig"])
                 err.history = hist
                 raise err
     if progress is not None:  # done (also when it stopped early); never backwards

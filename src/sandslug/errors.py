@@ -26,6 +26,31 @@ class OutputError(SandslugError):
     """An output directory that cannot be written or already holds another run."""
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM outside the time loop (the CLI's handler raises it): ends the command like Ctrl-C,
+    with exit code 143 (128 + SIGTERM)."""
+
+    exit_code = 143
+
+
+def signal_exit_code(signum: int | None) -> int:
+    """128 + the signal's number: 130 for SIGINT (and where none is known), 143 for SIGTERM."""
+    return 128 + int(signum) if signum else 130
+
+
+class Interrupted(Exception):
+    """A run stopped by SIGINT/SIGTERM after writing its checkpoint (where it makes them)."""
+
+    def __init__(self, t: float, n_steps: int, path, signum: int | None = None):
+        super().__init__(f"interrupted at t = {t:.6g} s (step {n_steps})")
+        self.t = t
+        self.n_steps = n_steps
+        self.path = path  # the checkpoint written, or None
+        self.exit_code = signal_exit_code(signum)
+        self.history: dict = {}  # the samples taken so far (the pipeline keeps them)
+        self.run_dir = None  # set by the pipeline
+
+
 class BlowUpError(RuntimeError):
     """A simulation that produced NaN, an inverted element, a lost disc, …"""
 

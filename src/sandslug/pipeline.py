@@ -11,6 +11,7 @@ import json
 import shutil
 import time
 import tomllib
+import warnings
 from pathlib import Path
 from typing import List, Optional
 
@@ -24,6 +25,7 @@ from .frames import FrameWriter, write_frames
 from .io import prepare_output_dir, write_json, write_text
 from .lumped.fastmap import default_axes
 from .outputs import write_run
+from .plausible import UnitWarning, check_plausible, unit_slips
 from .result import Progress, SimResult
 from .run import run
 from .scenarios.targets import option_override
@@ -197,25 +199,35 @@ def _keep_partial(out: Path, sp: S.Spec, hist: dict | None, status: dict, wall: 
 
 
 def simulate_to(out: Path, sp: S.Spec, overwrite: bool = False, progress: Progress = None,
-                resume: dict | None = None) -> dict:
+                resume: dict | None = None, force: bool = False, notify=None) -> dict:
     """Run a spec and write its outputs into ``out``; return the summary.
 
+    First, before anything is built or the folder claimed, the plausibility check
+    (:func:`sandslug.plausible.check_plausible`: refused beyond the limits unless ``force``)
+    and the unit-slip warnings; ``notify(line)`` receives the estimate's line.
     ``progress(t, t_end)`` is called between chunks of steps. A blow-up writes the history up
     to it (and a summary saying what happened) before the error propagates; an interruption
-    leaves the checkpoint for ``sandslug resume``.
+    writes the history so far and leaves the checkpoint (where there is one) for
+    ``sandslug resume``.
     """
+    for w in unit_slips(sp):
+        warnings.warn(w, UnitWarning, stacklevel=2)
+    est = check_plausible(sp, force=force)
+    if notify is not None:
+        notify(est.line())
     claimed = resume is None and not _holds_files(Path(out))
-    if resume is None:
-        out = prepare_output_dir(out, overwrite, kind="simulate")
-        write_text(out / "spec.json", json.dumps(sp.model_dump(exclude_none=True), indent=2) + "\n")
-    lumped_res = lumped_for(sp)
-    sink = None
-    if sp.run.frames:
-        sink = FrameWriter(out, sp.target.scales(sp.sand).time_unit)
-        if resume is not None:  # keep the frames written before the interruption in the index
-            sink.restore_index()
-    t0 = time.perf_counter()
     try:
+        if resume is None:
+            out = prepare_output_dir(out, overwrite, kind="simulate")
+            write_text(out / "spec.json",
+                       json.dumps(sp.model_dump(exclude_none=True), indent=2) + "\n")
+        lumped_res = lumped_for(sp)
+        sink = None
+        if sp.run.frames:
+            sink = FrameWriter(out, sp.target.scales(sp.sand).time_unit)
+            if resume is not None:  # keep the frames written before the interruption
+                sink.restore_index()
+        t0 = time.perf_counter()
         result = run(sp, progress=progress, out=out, frame_sink=sink, resume=resume)
     except (SandslugError, KeyboardInterrupt):
         # refused (bad input found by the scenario) or stopped before the time loop began:
@@ -230,9 +242,13 @@ def simulate_to(out: Path, sp: S.Spec, overwrite: bool = False, progress: Progre
         raise
     except Interrupted as err:
         err.run_dir = Path(out)
-        if err.path is None:  # no checkpoint: what it computed is all that is left
-            _keep_partial(out, sp, err.history, {"status": "interrupted", "error": str(err)},
-                          time.perf_counter() - t0, lumped_res)
+        if claimed and err.n_steps == 0:  # stopped before its first step: nothing to keep
+            shutil.rmtree(out, ignore_errors=True)
+            err.run_dir = None
+            raise
+        # the history so far, readable (with a checkpoint too: resume continues from that)
+        _keep_partial(out, sp, err.history, {"status": "interrupted", "error": str(err)},
+                      time.perf_counter() - t0, lumped_res)
         raise
     wall = time.perf_counter() - t0
     summary = write_run(out, sp, result, wall, lumped=lumped_res)

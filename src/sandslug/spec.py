@@ -39,12 +39,8 @@ from .scenarios.targets.base import Section as _Section
 from .scenarios.targets.base import finite, non_negative, positive
 from .scenarios.targets.rigid import RigidTarget
 
-# the shipped presets in the order messages list them; any other presets/*.toml follows
-_PRESET_ORDER = ("rigid", "block", "block-pulse", "plate-pulse", "G-I", "G-II", "G-III", "G-IV")
-_PRESET_FILES = sorted(f.name[:-5] for f in resources.files("sandslug.presets").iterdir()
-                       if f.name.endswith(".toml"))
-PRESET_NAMES = (tuple(n for n in _PRESET_ORDER if n in _PRESET_FILES)
-                + tuple(n for n in _PRESET_FILES if n not in _PRESET_ORDER))
+from .presets import PRESET_NAMES  # noqa: E402  (re-exported)
+
 ATTACHMENTS = ("attached", "unattached")
 DEFAULT_SAMPLES = 2000  # history samples of a run that gives no run.sample_every
 
@@ -200,6 +196,9 @@ class RunSpec(_Section):
     sample_every: Optional[int] = None  # steps between history samples; None: ~2000 samples
     frames: int = 0
     checkpoint_every: Optional[int] = None
+    # plausibility limits (sandslug.plausible): None gives MAX_PARTICLES, MAX_ELEMENTS
+    max_particles: Optional[int] = None
+    max_elements: Optional[int] = None
 
     @field_validator("t_end_bar", "t_end", "dt", "dt_fraction", "fe_safety")
     @classmethod
@@ -213,7 +212,7 @@ class RunSpec(_Section):
                              f"{self.t_end_bar!r}, not both")
         return self
 
-    @field_validator("sample_every", "checkpoint_every")
+    @field_validator("sample_every", "checkpoint_every", "max_particles", "max_elements")
     @classmethod
     def _posint(cls, v):
         if v is not None and v < 1:
@@ -351,6 +350,8 @@ def _resolve_base(data: dict, seen: tuple = ()) -> dict:
     parent = _resolve_base(preset_dict(base), seen + (base,))
     merged = _merge_spec(parent, {k: v for k, v in data.items() if k != "base"})
     merged["base"] = base
+    if "name" not in data:  # not the base's name: a based spec is another scenario
+        merged.pop("name", None)
     return merged
 
 
@@ -382,7 +383,11 @@ def read_toml(path: str | Path, what: str = "spec") -> dict:
 
 
 def load_spec_file(path: str | Path) -> Spec:
-    return spec_from_dict(read_toml(path, "spec"), source=str(path))
+    """The spec of a TOML file; without a ``name`` it is named by the file's stem."""
+    data = read_toml(path, "spec")
+    if isinstance(data, dict) and "name" not in data:
+        data = {"name": Path(path).stem, **data}
+    return spec_from_dict(data, source=str(path))
 
 
 def load_preset(name: str) -> Spec:

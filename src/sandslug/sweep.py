@@ -51,6 +51,7 @@ from .driver import Interrupted
 from .errors import SandslugError, SpecError
 from .outputs import CF_GLOBAL, SUMMARY_LONG_NAMES, SUMMARY_UNITS, cf_units
 from .pipeline import simulate_to
+from .progress import CountBar
 from .seeds import check_seeds, modal, seed_specs, stats
 from .spec import (RunSpec, SandSpec, Spec, TargetSpec, load_preset, load_spec_file, read_toml,
                    spec_from_dict,
@@ -239,20 +240,13 @@ def _execute(jobs: dict, out, workers, scheduler, progress, label="sweep") -> di
         elif fp.exists():
             fp.unlink()
 
-    bar_ctx = nullcontext(None)
-    if progress:
-        from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
-                                   TimeRemainingColumn)
-
-        bar_ctx = Progress(TextColumn("[bold]{task.description}"), BarColumn(),
-                           MofNCompleteColumn(), TimeRemainingColumn())
+    bar_ctx = CountBar(label, len(jobs), "runs") if progress else nullcontext(None)
     with bar_ctx as bar:
-        task = bar.add_task(label, total=len(jobs)) if bar is not None else None
         if workers == 0 and scheduler is None:  # in-process, for debugging
             for k in jobs:
                 record(k, run_point(specs_json[k], str(out / "points" / k)))
                 if bar is not None:
-                    bar.advance(task)
+                    bar.advance()
             return failed
         from dask.distributed import Client, LocalCluster, as_completed
 
@@ -278,7 +272,7 @@ def _execute(jobs: dict, out, workers, scheduler, progress, label="sweep") -> di
                     res = {"status": "failed", "error": f"{type(err).__name__}: {err}"}
                 record(k, res)
                 if bar is not None:
-                    bar.advance(task)
+                    bar.advance()
         except KeyboardInterrupt:  # Ctrl-C: stop the workers quietly (the CLI says what is kept)
             logging.getLogger("distributed").setLevel(logging.CRITICAL)
             raise

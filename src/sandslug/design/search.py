@@ -38,6 +38,7 @@ from ..errors import SandslugError, SpecError
 from ..seeds import aggregate
 from ..spec import load_preset, with_overrides
 from .evaluate import EvaluateFn, PointStore, key_of, make_runner, summary_values
+from ..progress import CountBar
 from .problem import Design
 from .screen import screen
 
@@ -312,27 +313,9 @@ def _plain(v):
     return v
 
 
-class Bar:
-    """A rich progress bar counting evaluations (and the designs screened out)."""
-
-    def __init__(self, total: int):
-        from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
-                                   TimeElapsedColumn, TimeRemainingColumn)
-
-        self.progress = Progress(TextColumn("[bold]design"), BarColumn(), MofNCompleteColumn(),
-                                 TextColumn("evaluations, {task.fields[screened]} screened"),
-                                 TimeElapsedColumn(), TimeRemainingColumn())
-        self.task = self.progress.add_task("design", total=total, screened=0)
-
-    def update(self, done: int, screened: int):
-        self.progress.update(self.task, completed=done, screened=screened)
-
-    def __enter__(self):
-        self.progress.__enter__()
-        return self
-
-    def __exit__(self, *exc):
-        return self.progress.__exit__(*exc)
+def Bar(total: int) -> CountBar:
+    """The search's bar: evaluations, and the designs screened out."""
+    return CountBar("design", total, "evaluations", "screened")
 
 
 def run_search(design: Design, out: Path, workers: int = 2, scheduler: str | None = None,
