@@ -18,6 +18,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .errors import Coded
+
 TAIL = 0.25  # the last quarter of the record
 RINGING = 0.1  # an elastic ringing of more than 10 % of w_final: warned
 
@@ -58,9 +60,10 @@ def deflection_summary(h: dict) -> tuple[dict, list[str]]:
     warns = []
     ref = max(abs(out["w_final"]), 1e-3 * abs(out["w_max"]))
     if out["w_final_amplitude"] > RINGING * ref and abs(out["w_final"]) > 0.05 * out["w_max"]:
-        warns.append(f"w_final = {out['w_final']:.4g} m is the mean of an elastic ringing of "
-                     f"amplitude {out['w_final_amplitude']:.3g} m over the last {TAIL:.0%} of "
-                     "the record: the permanent deflection is known to about that")
+        warns.append(Coded("w_final_ringing", f"w_final = {out['w_final']:.4g} m is the mean of "
+                           f"an elastic ringing of amplitude {out['w_final_amplitude']:.3g} m "
+                           f"over the last {TAIL:.0%} of the record: the permanent deflection "
+                           "is known to about that"))
     for k in ("fe_plastic", "plastic"):
         if k in h:
             pl = float(np.asarray(h[k], float)[-1])

@@ -59,6 +59,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import params as P
+from .errors import Coded
 
 
 def normalise(history: dict, p0: float, I0: float, time_unit: float, eps_D: float | None) -> dict:
@@ -292,6 +293,7 @@ def regime_of_history(h: dict) -> tuple[str | None, dict]:
 # is the answer final? (summary.json ``complete`` and ``warnings``, docs/outputs.md)
 # ---------------------------------------------------------------------------------------------
 
+W = Coded  # each warning of judge: a code and its message (docs/contracts.md)
 N_PERIODS = 10  # I_t^avg over 10 oscillations of I_t (§3.3)
 TAIL = 0.05  # the last 5 % of the record: is the core still crushing there?
 MOVING = 0.01  # structure's momentum towards its support, mean after the load, / I_0
@@ -334,18 +336,19 @@ def judge(h: dict, summary: dict, exp: Expected) -> tuple[bool, list[str]]:
     notes: list[str] = []
     status = summary.get("status")
     if status:
-        final.append(f"the run {status} at t_bar = {te:.4g}: the history and these results are "
-                     "partial")
+        final.append(W("partial", f"the run {status} at t_bar = {te:.4g}: the history and these results are "
+                     "partial"))
     asked, default = exp.t_end_asked_bar, exp.t_end_default_bar
     if asked is not None and default is not None and asked < default * (1.0 - 1e-9):
-        final.append(f"{exp.t_end_given} = {asked:g} ends the run before the scenario's default "
-                     f"end t_bar = {default:.4g}")
+        final.append(W("t_end_before_default",
+                       f"{exp.t_end_given} = {asked:g} ends the run before the scenario's "
+                       f"default end t_bar = {default:.4g}"))
     loading = te < exp.t_load_bar * (1.0 - 1e-9) and not summary.get("stopped_early")
     if loading:
         fix = (f"leave run.t_end_bar out (the default end is t_bar = {default:.4g})"
                if default is not None else f"run to run.t_end_bar >= {2.0 * exp.t_load_bar:.3g}")
-        final.append(f"the load is not over at the end, t_bar = {te:.4g} < {exp.t_load_bar:.4g} "
-                     f"({exp.load_why}): {fix}")
+        final.append(W("load_not_over", f"the load is not over at the end, t_bar = {te:.4g} < "
+                       f"{exp.t_load_bar:.4g} ({exp.load_why}): {fix}"))
     crushing = False
     if exp.eps_D and len(t) > 4:
         x = np.asarray(h["eps_c_plastic"] if "eps_c_plastic" in h else h["eps_c"], float)
@@ -354,8 +357,9 @@ def judge(h: dict, summary: dict, exp: Expected) -> tuple[bool, list[str]]:
             before, tail = float(np.max(x[:-w])), float(np.max(x[-w:]))
             crushing = tail - before > max(0.005 * float(np.max(np.abs(x))), 1e-6)
             if crushing:
-                final.append(f"the core is still crushing at the end: eps_c rose from "
-                             f"{before:.4g} to {tail:.4g} over the last {TAIL:.0%} of the record")
+                final.append(W("core_still_crushing", f"the core is still crushing at the end: "
+                               f"eps_c rose from {before:.4g} to {tail:.4g} over the last "
+                               f"{TAIL:.0%} of the record"))
     mom = h.get("momentum_structure", h.get("P_s"))
     if mom is not None and len(t) > 1 and not (loading or crushing):
         m = t >= summary.get("I_t_avg_from_t_bar", t[0])
@@ -363,8 +367,9 @@ def judge(h: dict, summary: dict, exp: Expected) -> tuple[bool, list[str]]:
             m[-2:] = True
         mean = float(np.trapezoid(np.asarray(mom, float)[m], t[m]) / (t[m][-1] - t[m][0]))
         if mean > MOVING * exp.I0:
-            final.append(f"the structure is still moving towards its support at the end: its "
-                         f"momentum, mean over t_bar >= {t[m][0]:.4g}, is {mean / exp.I0:.3g} I_0")
+            final.append(W("structure_moving", f"the structure is still moving towards its "
+                           f"support at the end: its momentum, mean over t_bar >= "
+                           f"{t[m][0]:.4g}, is {mean / exp.I0:.3g} I_0"))
     basis, k = summary.get("I_t_avg_basis"), int(summary.get("I_t_avg_periods") or 0)
     short = basis == "record" or (basis == "periods" and k < N_PERIODS)
     if exp.structure and short and not (loading or status):
@@ -372,15 +377,15 @@ def judge(h: dict, summary: dict, exp: Expected) -> tuple[bool, list[str]]:
         more = (f": run to run.t_end_bar >= "
                 f"{te + (N_PERIODS - k + 2) * period / exp.time_unit:.3g}" if period else "")
         if basis == "periods":
-            final.append(f"I_t_avg is the mean over {k} period(s) of the oscillation of I_t, "
-                         f"fewer than the {N_PERIODS} of §3.3{more}")
+            final.append(W("I_t_avg_few_periods", f"I_t_avg is the mean over {k} period(s) of "
+                           f"the oscillation of I_t, fewer than the {N_PERIODS} of §3.3{more}"))
         else:
-            final.append("I_t_avg is the mean of the last half of the record after the load: "
-                         f"no whole period of the oscillation of I_t was found ({N_PERIODS} "
-                         f"wanted, §3.3){more}")
+            final.append(W("I_t_avg_no_period", "I_t_avg is the mean of the last half of the "
+                           f"record after the load: no whole period of the oscillation of I_t "
+                           f"was found ({N_PERIODS} wanted, §3.3){more}"))
     eps_max = summary.get("eps_c_max")
     if exp.eps_D and eps_max is not None and eps_max >= DENSIFIED * exp.eps_D:
-        notes.append(f"the core densified (eps_c_max = {eps_max:.4g} >= {DENSIFIED:g} eps_D = "
-                     f"{DENSIFIED * exp.eps_D:.4g}): the answer depends on "
-                     f"{exp.hardening or 'target.hardening_modulus'}")
+        notes.append(W("core_densified", f"the core densified (eps_c_max = {eps_max:.4g} >= "
+                       f"{DENSIFIED:g} eps_D = {DENSIFIED * exp.eps_D:.4g}): the answer depends "
+                       f"on {exp.hardening or 'target.hardening_modulus'}"))
     return not final, final + notes

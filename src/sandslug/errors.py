@@ -57,6 +57,29 @@ class BlowUpError(RuntimeError):
     exit_code = 3
 
 
+class Coded(str):
+    """A warning as data: its message (the string itself, so it prints and compares as one) and
+    a stable ``code`` that decisions read (docs/contracts.md lists the codes)."""
+
+    code: str
+
+    def __new__(cls, code: str, message: str):
+        obj = super().__new__(cls, message)
+        obj.code = code
+        return obj
+
+    def __reduce__(self):  # pickles (Dask) and copies keep the code
+        return (Coded, (self.code, str(self)))
+
+
+TARGET_CHECK = "target_check"  # the code of a target's check given as a plain string
+
+
+def code_of(warning) -> str:
+    """The code of a warning: its own (:class:`Coded`), else :data:`TARGET_CHECK`."""
+    return warning.code if isinstance(warning, Coded) else TARGET_CHECK
+
+
 def check_positive(name: str, value: float) -> float:
     """Raise :class:`SandslugError` unless ``value`` is a finite number > 0."""
     import math

@@ -13,6 +13,7 @@ from pathlib import Path
 
 from . import diagnostics, io, plots
 from .deflection import deflection_summary
+from .errors import code_of
 from .result import SimResult
 from .scenarios.pulse import default_pulse_end
 from .scenarios.targets import build_model
@@ -256,6 +257,7 @@ def results_with_units(spec: Spec, h: dict, summary: dict, lumped=None) -> dict:
     complete, warns = diagnostics.judge(h, s, expected(spec, lumped))
     s["complete"] = complete
     s["warnings"] = list(target.checks(sand)) + warns + beam_warns
+    s["warning_codes"] = [code_of(w) for w in s["warnings"]]  # one per warning, same order
     s["units"] = {k: u for k, u in SUMMARY_UNITS.items() if k in s}
     return s
 

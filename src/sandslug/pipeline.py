@@ -184,6 +184,24 @@ def lumped_summary(sp: S.Spec, source: str = "") -> dict:
     return out
 
 
+def blowup_hint(sp: S.Spec, err: BlowUpError) -> str:
+    """The likely cause of a blow-up and the key to change, from what blew up (the FE law of an
+    inverted element, :func:`sandslug.fe.blowup.fe_blowup`) and the spec."""
+    from .fe.materials import FOAM
+
+    dt = (f"lower run.fe_safety (now {sp.run.fe_safety:g})" if sp.run.dt is None else
+          f"lower run.dt (now {sp.run.dt:g} s) or leave it out")
+    if getattr(err, "law", None) == FOAM:
+        t = sp.target
+        rows = (f", or refine the core (target.core_layers = {t.core_layers})"
+                if "core_layers" in type(t).model_fields else "")
+        return (f"likely cause: a core element crushed through (its shock too sharp for the "
+                f"mesh, or a very soft densified core: target.hardening_modulus); {dt}{rows}")
+    if getattr(err, "element", None) is not None:
+        return f"likely cause: the time step for the structure's deformation; {dt}"
+    return f"likely cause: an unstable time step; {dt}"
+
+
 def _holds_files(out: Path) -> bool:
     return out.is_dir() and any(out.iterdir())
 
@@ -236,6 +254,7 @@ def simulate_to(out: Path, sp: S.Spec, overwrite: bool = False, progress: Progre
             shutil.rmtree(out, ignore_errors=True)
         raise
     except BlowUpError as err:
+        err.args = (f"{err}; {blowup_hint(sp, err)}",)
         _keep_partial(out, sp, getattr(err, "history", None),
                       {"status": "blew up", "error": str(err)},
                       time.perf_counter() - t0, lumped_res)

@@ -21,6 +21,8 @@ from .evaluate import EvaluateFn
 from .outputs import rows, write_best, write_csv, write_nc
 from .problem import Design, design_from_dict, load_design  # noqa: F401
 from .report import write_report
+from .screen import choice_exclusions
+from ..errors import SandslugError
 from .evaluate import PointStore
 from .search import Search, check_workers, open_study, quiet_optuna, reference_keys, run_search
 
@@ -45,6 +47,29 @@ def write_outputs(design: Design, out: Path, search: Search | None = None) -> di
     return {**stats, "best": best, "rows": rs}
 
 
+class Infeasible(SandslugError):
+    """No design can be feasible: every choice of a categorical variable is excluded by the
+    lumped model's bound (:func:`.screen.choice_exclusions`); the message has one line per
+    choice."""
+
+
+def check_choices(design: Design) -> None:
+    """Stop before any sampling where every choice of a categorical variable is excluded (one
+    line per choice); warn of each excluded choice otherwise."""
+    import warnings
+
+    excl = choice_exclusions(design)
+    for var in {v for v, _, _ in excl}:
+        rows = [(ch, why) for v, ch, why in excl if v == var]
+        if all(why is not None for _, why in rows):
+            raise Infeasible(
+                f"no design can be feasible: every {var} is excluded by the lumped model before "
+                "any run:\n" + "\n".join(f"  {var} = {ch}: {why}" for ch, why in rows), var)
+        for ch, why in rows:
+            if why is not None:
+                warnings.warn(f"{var} = {ch} cannot be feasible: {why}", stacklevel=2)
+
+
 def run_design(design: Design | str | Path, out: str | Path, workers: int = 2,
                scheduler: str | None = None, progress: bool = True,
                evaluate: EvaluateFn | None = None) -> dict:
@@ -57,6 +82,7 @@ def run_design(design: Design | str | Path, out: str | Path, workers: int = 2,
     check_workers(workers)
     if not isinstance(design, Design):
         design = load_design(design)
+    check_choices(design)
     out = Path(out)
     search = None
     try:

@@ -27,7 +27,7 @@ from typing import Any, Callable
 
 from .. import io
 from ..errors import SandslugError
-from ..scenarios.targets.plate import PT_MAX_WARNING
+from ..scenarios.targets.plate import PT_MAX_CODE
 from ..spec import Spec
 from ..sweep import SUMMARY_VARS, point_key, run_point
 
@@ -86,33 +86,28 @@ def summary_values(summary: dict, spec: Spec) -> dict:
     return out
 
 
-# the warnings that leave a design's answer final: of :func:`sandslug.diagnostics.judge`, the run
-# ended at the design end (run.t_end_bar before simulate's default end) and the note on a
-# densified core (final but warned); of the plate's checks, p_t_max's mesh sensitivity (the
-# answer is I_t)
-_FINAL_WARNINGS = ("run.t_end_bar = ", "the core densified", PT_MAX_WARNING)
+# the codes of the warnings that leave a design's answer final (docs/contracts.md): of
+# :func:`sandslug.diagnostics.judge`, the run ended at the design's end (run.t_end_bar or
+# run.t_end before simulate's default end) and a densified core (final but warned); of the
+# plate's checks, p_t_max's mesh sensitivity (the answer is I_t)
+FINAL_CODES = frozenset({"t_end_before_default", "core_densified", PT_MAX_CODE})
 
 
 def final_but_for_end(summary: dict) -> bool:
     """Whether a run's answer is final, an end before simulate's default aside: summary.json's
-    ``complete``, or only the warnings that leave it final (the end, a densified core)."""
+    ``complete``, or only warnings whose codes (``warning_codes``) leave it final."""
     if summary.get("status") is not None:
         return False
     if summary.get("complete", True):
         return True
-    return all(str(w).startswith(_FINAL_WARNINGS) for w in summary.get("warnings", []))
+    codes = summary.get("warning_codes")
+    return codes is not None and set(codes) <= FINAL_CODES
 
 
 def areal_mass(spec: Spec) -> float | None:
-    """Mass of the structure per unit area of face (kg/m²): the target's own (issue 11), or for
-    a plate m_f + ρ_c c (face sheet and core); None for a target without a structure."""
-    fn = getattr(spec.target, "areal_mass", None)
-    if fn is not None:
-        return fn(spec.sand)
-    if getattr(spec.target, "kind", None) == "plate":
-        d = spec.target.plate(spec.sand)
-        return d.m_f + d.rho_c * d.c
-    return None
+    """Mass of the structure per unit area of face (kg/m²): the target's own; None for a target
+    without a structure."""
+    return spec.target.areal_mass(spec.sand)
 
 
 def core_thickness(spec: Spec) -> float | None:

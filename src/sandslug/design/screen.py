@@ -22,8 +22,9 @@ What the screen knows, and how exactly (docs/howto/design.md derives each form):
 
 from __future__ import annotations
 
+import functools
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from ..lumped import solve_dimensional
 from ..spec import Spec
@@ -65,9 +66,18 @@ def _problem(spec: Spec):
 
 
 def _solve(d, c=None, sigma_c=None):
-    return solve_dimensional(d.m_f, d.rho_c, d.c if c is None else c,
-                             d.sigma_c if sigma_c is None else sigma_c, d.H, d.v0, d.rho_bar,
-                             d.rho_s, d.eps_D, d.rho_max)
+    return _solve_cached(d.m_f, d.rho_c, d.c if c is None else c,
+                         d.sigma_c if sigma_c is None else sigma_c, d.H, d.v0, d.rho_bar,
+                         d.rho_s, d.eps_D, d.rho_max)
+
+
+# A screen asks the lumped model for the same plate several times (its values, its regime, the
+# regime with σ_c and c moved, the thinnest core), and a search for the same face and core many
+# times: each answer is computed once (the solve is ~10–30 ms; the bisection of thinnest_core
+# took 27 of them, 1–3 s a design, before this cache: issue 24).
+@functools.lru_cache(maxsize=4096)
+def _solve_cached(*args):
+    return solve_dimensional(*args)
 
 
 def lumped_values(d) -> tuple[dict, str]:
@@ -92,27 +102,34 @@ def densifies(d, c: float) -> bool:
     return regime_of(_solve(d, c=c), d) in ("I", "II")
 
 
-def thinnest_core(d, rtol: float = 1e-7) -> float:
+def thinnest_core(d) -> float:
     """c_min (m): the thinnest core that the lumped model does not densify, for the face, core
-    density and strength of ``d`` (bisection in log c on :func:`densifies`; 0 for σ̄_c ≥ 1, where
-    the core does not crush). Phase A of the lumped model does not depend on c, so below c_min
-    the core densifies and above it it does not: the bisection is well posed."""
+    density and strength of ``d`` (0 for σ̄_c ≥ 1, where the core does not crush).
+
+    The lumped core enters the equations only through its back face, which the plastic shock
+    reaches at s_f = c (densification): a core that does not densify moves exactly as an
+    infinitely thick one. So c_min is the shock's travel s_f^max = ε_c^max c/ε_D at arrest in a
+    core thick enough not to densify: one solve (a core 10 × the weak-core limit
+    :func:`thinnest_core_weak_limit`, thickened until it does not densify), the same for every c
+    of ``d`` (cached on the rest). Below c_min the core densifies, above it it does not
+    (tests/test_design_screen.py checks both sides and the bisection of :func:`densifies`)."""
+    return _thinnest_core(replace(d, c=1.0))
+
+
+@functools.lru_cache(maxsize=1024)
+def _thinnest_core(d) -> float:
     if d.sigma_c >= d.p0:
         return 0.0
-    lo = hi = max(d.c, 1e-6)
-    while not densifies(d, lo) and lo > 1e-9:
-        lo /= 4.0
-    while densifies(d, hi):
-        hi *= 4.0
-        if hi > 1e6:
+    if d.sigma_c <= 0.0:
+        return math.inf
+    thick = 10.0 * max(thinnest_core_weak_limit(d), 1e-6)
+    while True:
+        r = _solve(d, c=thick)
+        if regime_of(r, d) not in ("I", "II"):
+            return r.eps_c_max * thick / d.eps_D
+        thick *= 10.0
+        if thick > 1e6:
             return math.inf
-    while hi / lo - 1.0 > rtol:
-        mid = math.sqrt(lo * hi)
-        if densifies(d, mid):
-            lo = mid
-        else:
-            hi = mid
-    return hi
 
 
 def thinnest_core_weak_limit(d) -> float:
@@ -183,3 +200,91 @@ def screen(design: Design, spec: Spec) -> Screen:
     if reasons:
         out.reason = "; ".join(reasons)
     return out
+
+
+# ---------------------------------------------------------------------------------------------
+# before the search: can a categorical choice be feasible at all?
+# ---------------------------------------------------------------------------------------------
+
+FACE_GRID = 9  # face thicknesses tried across the face's range
+
+
+def _range(design: Design, key: str) -> tuple[float, float] | None:
+    """(low, high) of a float variable ``key``, or (v, v) of its fixed value in the base; None
+    where the base has none."""
+    for v in design.variables:
+        if v.name == key and v.kind != "choice":
+            return float(v.low), float(v.high)
+    sec, name = key.split(".", 1)
+    val = getattr(getattr(design.base, sec), name, None)
+    return (float(val), float(val)) if isinstance(val, (int, float)) else None
+
+
+def choice_exclusions(design: Design) -> list[tuple[str, object, str | None]]:
+    """(variable, choice, reason or None) for each choice of each categorical variable: the
+    reason where no design with that choice can be feasible, by the lumped model's bound
+    (:func:`thinnest_core`), before any design is sampled.
+
+    Where the constraints ask the core not to densify (``regime`` without I and II), a design
+    needs c ≥ c_min(m_f), the thinnest core of its face that does not densify; with the
+    screen's tolerance (``screen_tolerance``, as the screen applies it): the choice is excluded
+    where, for every face thickness of :data:`FACE_GRID` across its range, c_min/(1 + tol)
+    exceeds the largest ``target.core_thickness``, or the areal mass m_f + ρ_c c needed
+    exceeds ``areal_mass``'s max by more than the tolerance. A plate given by its groups, or no
+    such constraint: nothing excluded."""
+    if not design.search.screen:
+        return []
+    cats = [v for v in design.variables if v.kind == "choice"]
+    reg = next((c for c in design.constraints if c.key == "regime"), None)
+    if not cats or reg is None or set(reg.allowed) & {"I", "II"}:
+        return []
+    mass = next((c.max for c in design.constraints if c.key == "areal_mass"
+                 and c.max is not None), None)
+    tol = design.search.screen_tolerance
+    faces, cores = _range(design, "target.face_thickness"), _range(design, "target.core_thickness")
+    if faces is None or cores is None:
+        return []
+    out = []
+    for var in cats:
+        for ch in var.choices:
+            out.append((var.name, ch, _choice_reason(design, var, ch, faces, cores, mass, tol)))
+    return out
+
+
+def _choice_reason(design, var, ch, faces, cores, mass, tol) -> str | None:
+    from ..errors import SpecError
+
+    f_lo, f_hi = faces
+    grid = ([f_lo] if f_hi <= f_lo else
+            [f_lo * (f_hi / f_lo) ** (k / (FACE_GRID - 1)) for k in range(FACE_GRID)])
+    best = None  # (how far out, words)
+    others = {v.name: v.low for v in design.variables if v.kind != "choice"}
+    for f in grid:
+        params = {**others, var.name: ch, "target.face_thickness": f,
+                  "target.core_thickness": cores[1]}
+        params = {k: v for k, v in params.items() if any(k == x.name for x in design.variables)}
+        try:
+            d = _problem(design.spec_for(params))
+        except (SpecError, ValueError):
+            return None
+        if d is None:
+            return None
+        c_min = thinnest_core(d)
+        c_need = max(c_min / (1.0 + tol), cores[0])
+        m_need = d.m_f + d.rho_c * c_need
+        thick_ok = c_need <= cores[1]
+        mass_ok = mass is None or m_need <= mass * (1.0 + tol)
+        if thick_ok and mass_ok:
+            return None
+        far = max(c_need / cores[1] if not thick_ok else 0.0,
+                  m_need / mass if not mass_ok else 0.0)
+        words = (f"the thinnest core that does not densify (lumped model) is c_min = "
+                 f"{c_min * 1e3:.4g} mm with a {f * 1e3:.3g} mm face")
+        if not thick_ok:
+            words += f", above target.core_thickness <= {cores[1] * 1e3:.4g} mm"
+        if not mass_ok:
+            words += (f", so m_f + rho_c c >= {m_need:.4g} kg/m^2, above areal_mass <= "
+                      f"{mass:g} kg/m^2")
+        if best is None or far < best[0]:
+            best = (far, words)
+    return f"{best[1]} (the best of {len(grid)} face thicknesses in its range)"

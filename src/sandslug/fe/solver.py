@@ -33,7 +33,8 @@ from dataclasses import dataclass, field
 import numba as nb
 import numpy as np
 
-from ..errors import BlowUpError, SandslugError
+from .blowup import fe_blowup
+from ..errors import SandslugError
 from . import constitutive as C
 from . import materials as M
 from .arrays import FEArrays, FEModelArrays
@@ -532,15 +533,7 @@ def step(model: FEModel, state: FEState, dt: float, f_ext: np.ndarray | None = N
     state.n_steps += done
     state.t += done * dt
     if rc != 0:
-        bad = int(state.acc[A_BAD])
-        if bad >= 0:
-            c = state.x[model.mesh.elements[bad]].mean(axis=0)
-            raise BlowUpError(
-                f"FE element {bad} inverted (J <= 0) at x = ({c[0]:.6g}, {c[1]:.6g}) m, "
-                f"t = {state.t:.6g} s (dt = {dt:.3g} s)"
-            )
-        node = -int(state.acc[A_BAD]) - 2
-        raise BlowUpError(f"FE solution is NaN/inf at node {node}, t = {state.t:.6g} s (dt = {dt:.3g} s)")
+        raise fe_blowup(model.mesh, state.x, model.mtab, int(state.acc[A_BAD]), state.t, dt)
 
 
 _ZEROS: dict = {}

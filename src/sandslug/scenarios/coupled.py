@@ -38,6 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from ..checks import check_fe_dt
+from ..fe.blowup import fe_blowup
 from .. import coupling as C
 from .sand import contact_model, slug_for
 from .rigid import default_dt
@@ -160,14 +161,8 @@ class CoupledStepper:
             self._fe_blowup()
 
     def _fe_blowup(self):
-        fe, mesh = self.fe, self.model.mesh
-        bad = int(fe.acc[S.A_BAD])
-        if bad >= 0:
-            c = fe.x[mesh.elements[bad]].mean(axis=0)
-            raise BlowUpError(f"FE element {bad} inverted (J <= 0) at x = ({c[0]:.6g}, "
-                              f"{c[1]:.6g}) m, t = {self.t:.6g} s (dt = {self.dt:.3g} s)")
-        raise BlowUpError(f"FE solution is NaN/inf at node {-bad - 2}, t = {self.t:.6g} s "
-                          f"(dt = {self.dt:.3g} s)")
+        raise fe_blowup(self.model.mesh, self.fe.x, self.model.mtab, int(self.fe.acc[S.A_BAD]),
+                        self.t, self.dt)
 
     def _adapt_dt(self, limit_to: float) -> None:
         """dt = min(limit_to, fe_safety × the FE limit of the current mesh), with hysteresis."""

@@ -22,7 +22,7 @@ import numpy as np
 from pydantic import ValidationError, field_validator, model_validator
 
 from ... import params as P
-from ...errors import SandslugError
+from ...errors import Coded, SandslugError
 from ...fe import materials as M
 from ...fe.mesh import Layer, dispersion_rows
 from ...library import cores
@@ -54,6 +54,7 @@ MODULUS_WARNING = (
 # rows of plate-pulse). Between 0.09 and 0.44 τ nothing was measured: 0.2 warns early.
 FILTER_RATIO_WARN = 0.2
 PT_MAX_WARNING = "p_t_max is mesh-sensitive"
+PT_MAX_CODE = "pt_max_mesh_sensitive"  # its code (docs/contracts.md)
 
 
 def _given(table: dict, keys) -> list[str]:
@@ -307,11 +308,11 @@ class PlateTarget(FoamCore, StructureTarget):
                        f"{math.ceil(2.0 * d.c / l_shock)} to resolve it with 2 elements")
         ratio = self.face_filter_ratio(sand)
         if ratio > FILTER_RATIO_WARN:
-            out.append(f"{PT_MAX_WARNING}: the face's filter time m_f/(rho_c c_p) is "
+            out.append(Coded(PT_MAX_CODE, f"{PT_MAX_WARNING}: the face's filter time m_f/(rho_c c_p) is "
                        f"{ratio:.2g} tau (the paper's plates: at most 0.09 tau). On such plates "
                        "p_t_max, the first arrival of the core's elastic precursor at the "
                        "foundation, moved by 2-7 % with the core's rows, and I_t, the stroke "
-                       "and eps_c by 0.1 % (docs/validation_fe.md): read p_t_max to +-7 %")
+                       "and eps_c by 0.1 % (docs/validation_fe.md): read p_t_max to +-7 %"))
         return out
 
     def face_filter_ratio(self, sand) -> float:
