@@ -36,6 +36,7 @@ from . import __version__
 from . import params as P
 from .errors import BlowUpError, Interrupted, SandslugError, SpecError, Terminated
 from .presets import PRESET_NAMES
+from .console import print_lumped, console_line, interrupted_message
 from .progress import time_bar
 
 # Everything heavy (numba kernels, scipy, matplotlib, xarray, dask, optuna, and the spec, which
@@ -133,68 +134,11 @@ def lumped(
     if as_json:
         typer.echo(json.dumps(d))
         return
-    _print_lumped(d, dimensional=spec_file is not None)
+    print_lumped(d, dimensional=spec_file is not None)
 
 
 def _or(v, default):
     return default if v is None else v
-
-
-def _fmt(v, unit: str = "", scale: float = 1.0, digits: int = 4) -> str:
-    if v is None:
-        return "—"
-    if isinstance(v, str):
-        return v
-    return f"{v * scale:.{digits}g}{' ' + unit if unit else ''}"
-
-
-def _print_lumped(d: dict, dimensional: bool) -> None:
-    """The lumped answer as tables for people (the layout is not a contract)."""
-    from rich.console import Console
-    from rich.table import Table
-
-    con = Console()
-    title = (f"lumped model (§2): {d['name']}" if dimensional else
-             f"lumped model (§2): σ̄_c = {d['sigma_bar']:g}, H̄ = {d['H_bar']:g}, "
-             f"ψ = {d['psi']:g}")
-    if dimensional:
-        p = Table(title=f"{title}: the plate (per unit area; 2D, per metre of depth)")
-        p.add_column("quantity")
-        p.add_column("value", justify="right")
-        mat = f" ({d['core_material']})" if d.get("core_material") else ""
-        for label, v in (
-            ("face sheet h, m_f", f"{_fmt(d['face_thickness'], 'mm', 1e3)}, "
-                                  f"{_fmt(d['face_mass'], 'kg/m²')}"),
-            (f"core c, ρ_c{mat}", f"{_fmt(d['core_thickness'], 'mm', 1e3)}, "
-                                  f"{_fmt(d['core_density'], 'kg/m³')}"),
-            ("core σ_c, E_c", f"{_fmt(d['core_strength'], 'MPa', 1e-6)}, "
-                              f"{_fmt(d['core_modulus'], 'GPa', 1e-9)}"),
-            ("slug H, v_0", f"{_fmt(d['slug_height'], 'mm', 1e3)}, {_fmt(d['velocity'], 'm/s')}"),
-            ("areal mass m_f + ρ_c c", _fmt(d["areal_mass"], "kg/m²")),
-            ("I_0 = ρ̄ ρ_s H v_0", _fmt(d["I0"], "N s/m²")),
-        ):
-            p.add_row(label, v)
-        con.print(p)
-    t = Table(title=title if not dimensional else "groups and answer")
-    t.add_column("quantity")
-    t.add_column("value", justify="right")
-    if dimensional:
-        t.add_column("SI", justify="right")
-    rows = [("σ̄_c", d["sigma_bar"], None), ("H̄", d["H_bar"], None), ("ψ", d["psi"], None),
-            ("m̄", d["m_bar"], None), ("regime", d["regime"], None),
-            ("ε_c^max/ε_D", d["eps_c_max_over_eps_D"],
-             "stroke " + _fmt(d.get("stroke_max"), "m")),
-            ("t̄ end of core compression", d["t_bar_end"], _fmt(d.get("t_end"), "s")),
-            ("t̄ core densified", d["t_bar_core_densified"], _fmt(d.get("t_core_densified"), "s")),
-            ("t̄ sand densified", d["t_bar_sand_densified"], _fmt(d.get("t_sand_densified"), "s")),
-            ("v̄ at sand densification", d["v_bar_sand_densified"], None),
-            ("I_t/I_0", d["I_t_over_I0"], _fmt(d.get("I_t"), "N s/m²"))]
-    for label, v, si in rows:
-        cells = [label, _fmt(v, digits=6)]
-        if dimensional:
-            cells.append(si or "")
-        t.add_row(*cells)
-    con.print(t)
 
 
 @app.command("map", short_help="Regime map of Fig. 5 (NetCDF + PNG), with --mark FILE plates.")
@@ -290,32 +234,6 @@ def simulate(
         if w not in shown:
             print(f"warning: {w}", file=sys.stderr)
     typer.echo(f"wrote {out}")
-
-
-def console_line(s: dict, core: bool) -> str:
-    """The line ``simulate`` prints: the regime (plates), the I_t ratios with I_t in N s/m²,
-    ε_c (plates), the areal mass, completeness, counts (docs/outputs.md lists the keys)."""
-    def num(k):
-        v = s.get(k)
-        return f"{v:.4g}" if isinstance(v, float) else str(v)
-
-    parts = [f"regime={s['regime']}"] if core and s.get("regime") else []
-    for k in ("I_t_max", "I_t_avg", "I_t_final"):
-        if s.get(f"{k}_over_I0") is not None:
-            si = f" ({s[k]:.4g} N s/m^2)" if s.get(k) is not None else ""
-            parts.append(f"{k}_over_I0={num(k + '_over_I0')}{si}")
-    if core:
-        parts.append(f"eps_c_max_over_eps_D={num('eps_c_max_over_eps_D')}")
-    for k in ("w_max", "w_final"):  # beams
-        if s.get(k) is not None:
-            parts.append(f"{k}={num(k)} m")
-    if s.get("areal_mass") is not None:
-        parts.append(f"areal_mass={num('areal_mass')} kg/m^2")
-    if "complete" in s:
-        parts.append(f"complete={str(bool(s['complete'])).lower()}")
-    parts += [f"{k}={num(k)}" for k in ("n_particles", "n_elements", "n_steps", "wall_time_s")
-              if s.get(k) is not None]
-    return " ".join(parts)
 
 
 @app.command("export-lammps",
@@ -481,6 +399,9 @@ def reproduce(
         from .seeds import check_seeds
 
         check_seeds(seeds, "--seeds")
+    from .studies.reproduction import parse_figs
+
+    parse_figs(list(figs or ["all"]))  # an unknown figure is refused before a folder is made
     out.mkdir(parents=True, exist_ok=True)
     files = _reproduce(list(figs or ["all"]), out, quick=quick, workers=workers,
                        scheduler=scheduler, seeds=seeds)
@@ -499,6 +420,10 @@ def resume(run_dir: Path = typer.Argument(..., metavar="DIR",
     spec_path = run_dir / "spec.json"
     if not spec_path.exists():
         raise SandslugError(f"{str(run_dir)!r} is not a sandslug run folder (no spec.json)", "DIR")
+    summ = run_dir / "summary.json"
+    if summ.exists() and json.loads(summ.read_text()).get("status") is None:
+        raise SandslugError(f"{str(run_dir)!r} is already complete (its summary.json is the "
+                            "finished run's): nothing to resume", "DIR")
     if not ck.exists():
         raise SandslugError(f"{str(run_dir)!r} has no checkpoint ({ck}); run simulate with "
                             "--checkpoint-every STEPS to make one", "DIR")
@@ -573,18 +498,6 @@ def _exit_code_of(e: BaseException | None) -> int:
             return code
         e = e.__cause__ or e.__context__
     return _SIGNALLED["code"]
-
-
-def interrupted_message(e: Interrupted) -> str:
-    """One line: where the run stopped, what was kept and the command that goes on."""
-    d = e.run_dir
-    if d is None:
-        return str(e)
-    if e.path is not None:
-        return f"{e}; checkpoint in {e.path}; continue with: sandslug resume {d}"
-    return (f"{e}; the partial history is in {d} (summary.json says status = interrupted); "
-            f"there is no checkpoint to resume from: run again with --overwrite, and with "
-            f"--checkpoint-every STEPS to be able to resume")
 
 
 _SIGNALLED = {"code": 130}  # typer turns a KeyboardInterrupt into Exit(130): which signal it was

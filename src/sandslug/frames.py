@@ -124,10 +124,22 @@ class FrameWriter:
 FIELD_LABELS = {
     "eps_p_22": (1.0, r"plastic strain $\varepsilon^p_{22}$ (–; < 0: crushed)"),
     "eps_p": (1.0, r"plastic strain $\varepsilon^p$ (–)"),
+    "eps_p_eq": (1.0, r"metal: equivalent plastic strain $\bar\varepsilon^p$ (–)"),
     "sigma_22": (1e-6, r"stress $\sigma_{22}$ (MPa)"),
     "sigma_11": (1e-6, r"stress $\sigma_{11}$ (MPa)"),
     "sigma_12": (1e-6, r"stress $\sigma_{12}$ (MPa)"),
 }
+
+
+def _metal_cells(fr: Frame):
+    """Cells of metal (not the crushable foam) where some metal has yielded: a boolean per cell,
+    or None (no metal plasticity: the snapshot keeps ε^p_22 everywhere)."""
+    if "eps_p_eq" not in fr.cell_data or "crushable" not in fr.cell_data:
+        return None
+    metal = np.asarray(fr.cell_data["crushable"], float) < 0.5
+    if not metal.any() or not (np.asarray(fr.cell_data["eps_p_eq"], float)[metal] > 0).any():
+        return None
+    return metal
 
 
 def snapshot_png(fr: Frame, path: Path, time_unit: float, field: str | None = None) -> None:
@@ -143,21 +155,33 @@ def snapshot_png(fr: Frame, path: Path, time_unit: float, field: str | None = No
     wide = fr.nodes is not None and np.ptp(fr.nodes[:, 0]) > 3.0 * np.ptp(fr.nodes[:, 1])
     fig, ax = plt.subplots(figsize=(9.0, 4.2) if wide else (4.0, 6.6), layout="constrained")
     bars = []
+    # a beam: x_1 from mid-span (the mesh is in the slug's frame)
+    x_mid = 0.5 * (fr.nodes[:, 0].min() + fr.nodes[:, 0].max()) if wide else 0.0
     if fr.nodes is not None:
         tri, owner = fr.plot_triangles()
+        X, Y = (fr.nodes[:, 0] - x_mid) * 1e3, fr.nodes[:, 1] * 1e3
         key = field or next((k for k in ("eps_p_22", "eps_p", "sigma_22") if k in fr.cell_data), None)
+        metal = _metal_cells(fr) if field is None else None
+        if metal is not None:  # plastic metal: by ε̄^p; the foam (if any) by ε^p_22 as before
+            m = metal[owner]
+            eq = np.asarray(fr.cell_data["eps_p_eq"], float)[owner]
+            tp = ax.tripcolor(X, Y, tri[m], facecolors=eq[m], cmap="inferno_r",
+                              edgecolors="none")
+            bars.append((tp, FIELD_LABELS["eps_p_eq"][1]))
+            tri, owner = tri[~m], owner[~m]
+            key = "eps_p_22" if len(tri) else None
         if key is not None:
             scale, label = FIELD_LABELS.get(key, (1.0, key))
             c = np.asarray(fr.cell_data[key], float)[owner] * scale
-            tp = ax.tripcolor(fr.nodes[:, 0] * 1e3, fr.nodes[:, 1] * 1e3, tri, facecolors=c,
-                              cmap="viridis", edgecolors="none")
-            bars.append((tp, label))
-        else:
-            ax.triplot(fr.nodes[:, 0] * 1e3, fr.nodes[:, 1] * 1e3, tri, lw=0.1, color="0.5")
+            tp = ax.tripcolor(X, Y, tri, facecolors=c, cmap="viridis", edgecolors="none")
+            bars.append((tp, label if metal is None else label.replace("plastic", "foam: plastic")))
+        elif metal is None:
+            ax.triplot(X, Y, tri, lw=0.1, color="0.5")
     if fr.disc_x is not None and len(fr.disc_x):
         d = 2e3 * np.asarray(fr.disc_r, float)
         speed = np.hypot(fr.disc_v[:, 0], fr.disc_v[:, 1])
-        ec = EllipseCollection(d, d, np.zeros_like(d), units="xy", offsets=fr.disc_x * 1e3,
+        ec = EllipseCollection(d, d, np.zeros_like(d), units="xy",
+                               offsets=(fr.disc_x - [x_mid, 0.0]) * 1e3,
                                offset_transform=ax.transData, array=speed, cmap="magma_r")
         ax.add_collection(ec)
         bars.append((ec, r"disc speed $|v|$ (m/s)"))
@@ -169,12 +193,12 @@ def snapshot_png(fr: Frame, path: Path, time_unit: float, field: str | None = No
         cb.ax.locator_params(nbins=5)
     ax.set_aspect("equal")
     if wide:  # a beam: the beam and what lies near it, not the discs that flew far off
-        x0, x1 = fr.nodes[:, 0].min() * 1e3, fr.nodes[:, 0].max() * 1e3
+        x0, x1 = (fr.nodes[:, 0].min() - x_mid) * 1e3, (fr.nodes[:, 0].max() - x_mid) * 1e3
         y0, y1 = fr.nodes[:, 1].min() * 1e3, fr.nodes[:, 1].max() * 1e3
         pad = 0.1 * (x1 - x0)
         ax.set_xlim(x0 - pad, x1 + pad)
         ax.set_ylim(y0 - pad, max(y1 + 2 * pad, y0 + 0.35 * (x1 - x0)))
-    ax.set_xlabel(r"$x_1$ (mm)")
+    ax.set_xlabel(r"$x_1$ from mid-span (mm)" if wide else r"$x_1$ (mm)")
     ax.set_ylabel(r"$x_2$ (mm)")
     ax.set_title(rf"$t$ = {fr.t * 1e3:.4g} ms, $\bar t$ = {fr.t / time_unit:.3f}", fontsize=10)
     savefig(fig, path, dpi=110)

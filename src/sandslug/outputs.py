@@ -108,7 +108,8 @@ SUMMARY_UNITS: dict[str, str] = {
     **dict.fromkeys(("w_max", "w_front_max", "w_final", "w_final_amplitude",
                      "core_crush_mid_max"), "m"),
     "plastic_dissipation": "J/m^2", "w_ring_frequency": "Hz",
-    **dict.fromkeys(("initial_momentum_per_m",), "N s/m"),
+    **dict.fromkeys(("initial_momentum_per_m", "I_t_max_per_depth", "I_t_avg_per_depth",
+                     "I_t_final_per_depth"), "N s/m"),
     "initial_kinetic_energy_per_m": "J/m",
     **dict.fromkeys(("dt", "dt_dem", "dt_fe_stable", "dt_fe_stable_min_seen", "dt_final",
                      "dt_min", "t_e", "t_e_wall", "t_end", "t_detached", "pulse_duration",
@@ -151,6 +152,9 @@ SUMMARY_LONG_NAMES = {
     "status": "done, failed or missing",
     "w_max": "maximum mid-span deflection of the back face (beams)",
     "w_final": "permanent mid-span deflection of the back face (beams)",
+    "I_t_max_per_depth": "largest support impulse per metre of depth (beams)",
+    "I_t_avg_per_depth": "mean support impulse per metre of depth (beams)",
+    "I_t_final_per_depth": "final support impulse per metre of depth (beams)",
     "core_crush_mid_max": "maximum core crush at mid-span (sandwich beams)",
     "plastic_dissipation": "plastic and viscous work in the structure per unit area",
 }
@@ -254,6 +258,9 @@ def results_with_units(spec: Spec, h: dict, summary: dict, lumped=None) -> dict:
         s["regime"], s["regime_events"] = regime, info
     beam, beam_warns = deflection_summary(h)
     s.update(beam)
+    if beam:  # a beam's support impulse per metre of depth (N s/m): per area × the slug's W
+        for k in ("I_t_max", "I_t_avg", "I_t_final"):
+            s[f"{k}_per_depth"] = s[k] * target.loaded_width(sand, None)
     complete, warns = diagnostics.judge(h, s, expected(spec, lumped))
     s["complete"] = complete
     s["warnings"] = list(target.checks(sand)) + warns + beam_warns

@@ -125,6 +125,7 @@ class CoupledStepper:
         if self.foam is not None and len(self.foam):
             self.rows = core_rows(mesh, self.foam)
             self.row_area = np.bincount(self.rows, weights=self.fe.area0[self.foam])
+        self.settle = target.settle_rule(sand, "sand")  # a beam's early end, or None
         self._couple()
         self._last = {"t": 0.0, "It": 0.0}
         self.max_mom_err = 0.0
@@ -317,6 +318,8 @@ class CoupledStepper:
         if self.rows is not None:  # where a plastic shock starts (§2.1.1), where it ends (event i)
             rc = self.row_compression()
             row["eps_c_face"], row["eps_c_rear"] = float(rc[0]), float(rc[-1])
+        if self.settle is not None:
+            self.settle.add(row)
         return row
 
     def _energies(self) -> tuple[float, float, dict]:
@@ -350,7 +353,10 @@ class CoupledStepper:
         "When a run stops early"): its lowest node higher than twice its vibration amplitude
         over a period, and its mean velocity away from the foundation positive now and for ever
         after — with the sand gone (it no longer acts), or still on or near it when the
-        sand cannot take enough from it (:meth:`_least_velocity`)."""
+        sand cannot take enough from it (:meth:`_least_velocity`). A beam: its answer has
+        settled (``target.settle_rule``)."""
+        if self.settle is not None:
+            return self.settle.done()
         if not self.unattached:
             return False
         fe = self.fe

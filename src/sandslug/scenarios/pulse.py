@@ -14,6 +14,7 @@ import math
 import numpy as np
 
 from ..result import Frame, Progress, SimResult
+from ..fe import materials as M
 from ..fe import solver as S
 from ..fe.mesh import Mesh
 from ..checks import check_fe_dt
@@ -104,8 +105,12 @@ def fe_frame(model: S.FEModel, state: S.FEState) -> Frame:
     """A snapshot of the structure: σ_22, σ_11, σ_12, ε^p_22 per element (a quadrilateral's
     are the means over its four Gauss points)."""
     mesh = model.mesh
+    ep = state.epsp  # ε̄^p = √(2/3 ε^p:ε^p) (γ_12 = 2 ε_12): the metal's equivalent plastic strain
+    eq = np.sqrt(2.0 / 3.0 * (ep[:, 0] ** 2 + ep[:, 1] ** 2 + ep[:, 2] ** 2 + 0.5 * ep[:, 3] ** 2))
+    crush = (model.mtab[mesh.point_mat, M.KIND] == M.FOAM).astype(float)  # 1: the foam core
     data = {"sigma_22": state.sig[:, 1], "sigma_11": state.sig[:, 0],
-            "sigma_12": state.sig[:, 3], "eps_p_22": state.epsp[:, 1]}
+            "sigma_12": state.sig[:, 3], "eps_p_22": state.epsp[:, 1], "eps_p_eq": eq,
+            "crushable": crush}
     if mesh.quad.shape[0]:
         return Frame(t=state.t, nodes=state.x.copy(), node_v=state.v.copy(),
                      quads=mesh.quad.copy(),

@@ -136,6 +136,12 @@ class Target(Section):
         """The core's crush (m) at a core compression ``eps_c`` = Δc/c; None: no core."""
         return None
 
+    def settle_rule(self, sand, load: str):
+        """An object with ``add(row)`` (each history row) and ``done()`` (the answer has
+        settled: the run may end early), or None: the scenario's own end (a beam's:
+        :class:`sandslug.scenarios.targets.beam.Settled`)."""
+        return None
+
     def checks(self, sand) -> list[str]:
         """Warnings (one line each) about this target against ``sand``; errors raise."""
         return []

@@ -51,6 +51,12 @@ from .core import FoamCore
 from .structure import STEEL, StructureTarget
 
 FOAM = 1  # material id of the core
+# the early end (:class:`Settled`): the one-period means of w_mid over the last SETTLE_PERIODS
+# periods of f_1 lie within SETTLE_BAND of their mean, and the plastic (and viscous) work rose by
+# at most PLASTIC_STOPPED of itself over them
+SETTLE_PERIODS = 4
+SETTLE_BAND = 0.002
+PLASTIC_STOPPED = 0.001
 FACE_ASPECT = 5.0  # the default element length / face row thickness (SRI quads bend exactly)
 MIN_COLUMNS = 40  # at least this many elements along the span
 
@@ -357,6 +363,14 @@ class BeamTarget(FoamCore, StructureTarget):
         arrive = (sand.height * (1.0 + sand.eps_s) + (sand.standoff or 0.0)) / sand.velocity
         return arrive + 1.5 * self.response_time(sand, load) + 4.0 * T1
 
+    def settle_rule(self, sand, load: str):
+        """The beam's early end: a :class:`Settled` (a plastic beam; an elastic one rings for
+        ever about 0, so it runs to its end: None)."""
+        if self.face_yield is None:
+            return None
+        t_min = self.default_t_end(sand, load) - 4.0 / self.frequency()  # arrival + response
+        return Settled(1.0 / self.frequency(), t_min)  # (default_t_end: t_min + 4 / f_1)
+
     def checks(self, sand) -> list[str]:
         """A slug wider than the span, or off it, is refused; a coarse core warned."""
         w = []
@@ -378,3 +392,49 @@ class BeamTarget(FoamCore, StructureTarget):
     def label(self) -> str:
         what = "sandwich" if self.sandwich else "monolithic"
         return f"{self.support} {what} beam, span {self.span * 1e3:g} mm"
+
+
+class Settled:
+    """Whether a plastic beam's answer has settled (the plates' early end, for beams): after
+    ``t_min`` (the slug's arrival and the rigid-plastic response time), the beam rings about its
+    permanent deflection; over the last :data:`SETTLE_PERIODS` periods of that ringing (measured:
+    upward crossings of ``w_mid`` through its mean over the latter half of the record since
+    ``t_min``; a plastically stretched beam rings well above the elastic f_1), the mean of
+    ``w_mid`` over each period lies within :data:`SETTLE_BAND` of their mean, and the plastic
+    and viscous work rose by at most :data:`PLASTIC_STOPPED` of itself. Fed one history row at a
+    time (:meth:`add`). ``period`` (1/f_1) is kept for the message."""
+
+    def __init__(self, period: float, t_min: float):
+        self.period, self.t_min = period, t_min
+        self.t: list[float] = []
+        self.w: list[float] = []
+        self.work: list[float] = []
+
+    def add(self, row: dict) -> None:
+        self.t.append(row["t"])
+        self.w.append(row.get("w_mid", 0.0))
+        self.work.append(row.get("fe_plastic", 0.0) + row.get("fe_viscous", 0.0))
+
+    def done(self) -> bool:
+        t = self.t[-1] if self.t else 0.0
+        if t <= self.t_min:
+            return False
+        ts, ws, work = np.asarray(self.t), np.asarray(self.w), np.asarray(self.work)
+        late = ts >= self.t_min + 0.5 * (t - self.t_min)
+        if late.sum() < 8 * SETTLE_PERIODS:
+            return False
+        tl, wl = ts[late], ws[late]
+        y = wl - float(np.mean(wl))
+        s = np.signbit(y)
+        up = np.nonzero(s[:-1] & ~s[1:])[0]
+        if len(up) < SETTLE_PERIODS + 1:
+            return False
+        means = []
+        for i0, i1 in zip(up[-SETTLE_PERIODS - 1:-1], up[-SETTLE_PERIODS:]):
+            seg = slice(i0, i1 + 1)
+            means.append(float(np.trapezoid(wl[seg], tl[seg]) / (tl[i1] - tl[i0])))
+        mean = float(np.mean(means))
+        if mean <= 0.0 or max(means) - min(means) > SETTLE_BAND * abs(mean):
+            return False
+        w_then = float(np.interp(tl[up[-SETTLE_PERIODS - 1]], ts, work))
+        return work[-1] > 0.0 and work[-1] - w_then <= PLASTIC_STOPPED * work[-1]
