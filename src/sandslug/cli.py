@@ -336,10 +336,17 @@ def design(
                f"{r['ran']} coupled runs now, {r['reused']} reused")
     b = r["best"]
     if b is not None:
-        vals = " ".join(f"{v.name}={b[v.name]:.5g}" if isinstance(b[v.name], float)
-                        else f"{v.name}={b[v.name]}" for v in d.variables)
-        objs = " ".join(f"{k}={b[k]:.5g}" for k in d.objectives)
+        from .design.outputs import best_flags, unit_of
+
+        def shown(k):  # value and unit
+            x = b[k]
+            return (f"{k}={x:.5g}" if isinstance(x, float) else f"{k}={x}") + (
+                f" {unit_of(k)}" if unit_of(k) else "")
+        vals = ", ".join(shown(v.name) for v in d.variables)
+        objs = ", ".join(shown(k) for k in d.objectives)
         typer.echo(f"best: trial {b['trial']}: {vals} -> {objs} (regime {b.get('regime')})")
+        for line in best_flags(d, r["rows"], b):
+            typer.echo(f"  {line}")
         typer.echo(f"wrote {out / 'designs.csv'}, {out / 'best.toml'}, {out / 'report.html'}")
     else:
         typer.echo(f"no feasible design finished; wrote {out / 'designs.csv'}, "

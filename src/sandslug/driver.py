@@ -52,8 +52,11 @@ class Stepper(Protocol):
 
 
 @contextmanager
-def _signals():
-    """Turn SIGTERM (and SIGINT) into a flag checked between chunks."""
+def signal_flag():
+    """Turn SIGINT and SIGTERM into a flag (``flag["sig"]``: the signal's number, or None) that
+    the loop checks between its steps, instead of an exception raised wherever Python is (the
+    time loop here, the design search's loop). Not the main thread (a Dask worker): signals
+    are left alone."""
     flag = {"sig": None}
 
     def handler(signum, frame):
@@ -130,7 +133,7 @@ def drive(stepper: Stepper, t_end: float, sample_dt: float, progress: Progress =
     while frames_done < len(frame_times) and frame_times[frames_done] <= stepper.t + eps_t:
         take_frame()
     stopped_early = False
-    with _signals() as flag:
+    with signal_flag() as flag:
         while k_sample <= n_samples:
             t_next = min(k_sample * sample_dt, t_end)
             if frames_done < len(frame_times):

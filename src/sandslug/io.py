@@ -46,6 +46,27 @@ def atomic_path(path: str | Path, suffix: str = ""):
         raise
 
 
+@contextmanager
+def atomic_folder(final: str | Path):
+    """Yield a temporary folder beside ``final``; on success rename it onto ``final`` (where a
+    concurrent duplicate finished first, the temporary one is dropped); on an error remove it.
+    A folder is then either whole or absent (sweep points, design evaluations)."""
+    import shutil
+    import uuid
+
+    final = Path(final)
+    tmp = final.parent / f".{final.name}.{uuid.uuid4().hex[:8]}.tmp"
+    try:
+        yield tmp
+        if final.exists():
+            shutil.rmtree(tmp, ignore_errors=True)
+        else:
+            tmp.rename(final)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+
+
 def write_text(path: str | Path, text: str) -> None:
     with atomic_path(path) as tmp:
         with open(tmp, "w", encoding="utf-8") as f:

@@ -85,8 +85,12 @@ def aggregate(per_seed: list[dict]) -> tuple[dict, dict]:
         vals = [v.get(k) for v in per_seed]
         if k == "regime":
             mean[k] = modal(vals)
-        elif k == "complete":
+        elif k in ("complete", "final"):  # true only when every packing's is
             mean[k] = bool(all(bool(x) for x in vals))
+        elif k == "densified":  # any packing's core densified
+            mean[k] = bool(any(bool(x) for x in vals))
+        elif k == "warning_codes":  # the codes any packing warned of
+            mean[k] = sorted(set().union(*(x or [] for x in vals)))
         elif all(isinstance(x, (int, float)) and not isinstance(x, bool) or x is None
                  for x in vals):
             mean[k], sd[k], _ = stats(vals)

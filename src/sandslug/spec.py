@@ -251,9 +251,6 @@ class Spec(_Section):
     target: TargetSpec = RigidTarget()
     run: RunSpec = RunSpec()
 
-    def to_toml_dict(self) -> dict:
-        return self.model_dump(exclude_none=True)
-
 
 # ------------------------------------------------------------------------------------------
 # Loading

@@ -40,7 +40,7 @@ import json
 import logging
 import shutil
 import traceback
-import uuid
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -169,21 +169,86 @@ def run_point(spec_json: str, out_dir: str) -> dict:
     final = Path(out_dir)
     if (final / "summary.json").exists():
         return {"status": "done", "summary": json.loads((final / "summary.json").read_text())}
-    tmp = final.parent / f".{final.name}.{uuid.uuid4().hex[:8]}.tmp"
+    with warnings.catch_warnings(record=True) as caught:  # to the console once (echo_warnings)
+        warnings.simplefilter("always")
+        try:
+            with io.atomic_folder(final) as tmp:
+                summary = simulate_to(tmp, spec, overwrite=True)
+            res = {"status": "done", "summary": summary}
+        except (Interrupted, KeyboardInterrupt):  # Ctrl-C stops the sweep, not just this point
+            raise
+        except Exception as err:  # noqa: BLE001 — recorded, the sweep goes on
+            res = {"status": "failed", "error": f"{type(err).__name__}: {err}",
+                   "traceback": traceback.format_exc()}
+    res["warnings"] = list(dict.fromkeys(str(w.message) for w in caught))
+    return res
+
+
+_ECHOED: set = set()
+
+
+def echo_warnings(res: dict) -> None:
+    """Re-issue in this process the warnings a point's run gave (on a worker, whose own
+    warnings would print raw, with source lines): each distinct one once per command, so the
+    CLI prints it as one ``warning: …`` line."""
+    for w in res.get("warnings", []):
+        if w not in _ECHOED:
+            _ECHOED.add(w)
+            warnings.warn(w, PointWarning, stacklevel=2)
+
+
+class PointWarning(UserWarning):
+    """A warning of a sweep point's or a design evaluation's run."""
+
+
+def local_cluster(workers: int):
+    """The local Dask cluster of ``--workers N`` processes (one thread each), quiet; its workers
+    start with SIGINT ignored, so Ctrl-C reaches this process alone and no worker prints a
+    traceback (this process stops them)."""
+    import signal
+
+    from dask.distributed import LocalCluster
+
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)  # inherited by the spawned processes
     try:
-        summary = simulate_to(tmp, spec, overwrite=True)
-        if final.exists():  # a concurrent duplicate finished first
-            shutil.rmtree(tmp, ignore_errors=True)
-        else:
-            tmp.rename(final)
-        return {"status": "done", "summary": summary}
-    except (Interrupted, KeyboardInterrupt):  # Ctrl-C stops the sweep, not just this point
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    except Exception as err:  # noqa: BLE001 — recorded, the sweep goes on
-        shutil.rmtree(tmp, ignore_errors=True)
-        return {"status": "failed", "error": f"{type(err).__name__}: {err}",
-                "traceback": traceback.format_exc()}
+        return LocalCluster(n_workers=max(1, workers), threads_per_worker=1, processes=True,
+                            dashboard_address=None, silence_logs=logging.ERROR)
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
+def dask_client(workers: int, scheduler: str | None):
+    """(client, cluster or None): a running scheduler's client, or a :func:`local_cluster`'s;
+    an unreachable scheduler is a one-line error."""
+    from dask.distributed import Client
+
+    cluster = None
+    try:
+        if scheduler:
+            return Client(scheduler, timeout="20s"), None
+        cluster = local_cluster(workers)
+        return Client(cluster), cluster
+    except (OSError, TimeoutError) as err:
+        if cluster is not None:
+            cluster.close()
+        raise SandslugError(f"cannot reach the Dask scheduler {scheduler!r}: {err}",
+                            "scheduler") from None
+
+
+def close_quietly(client, cluster) -> None:
+    """Close a client and its cluster without Dask's routine shutdown lines ("worker still
+    alive … killing", cancelled futures, closed streams)."""
+    log = logging.getLogger("distributed")
+    level = log.level
+    log.setLevel(logging.CRITICAL)
+    try:
+        client.close()
+    finally:
+        try:
+            if cluster is not None:
+                cluster.close()
+        finally:
+            log.setLevel(level)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -234,6 +299,7 @@ def _execute(jobs: dict, out, workers, scheduler, progress, label="sweep") -> di
 
     def record(k, res):
         fp = out / "failed" / f"{k}.json"
+        echo_warnings(res)
         if res["status"] == "failed":
             failed[k] = res["error"]
             io.write_json(fp, {"key": k, "values": jobs[k][1], **res})
@@ -248,19 +314,9 @@ def _execute(jobs: dict, out, workers, scheduler, progress, label="sweep") -> di
                 if bar is not None:
                     bar.advance()
             return failed
-        from dask.distributed import Client, LocalCluster, as_completed
+        from dask.distributed import as_completed
 
-        cluster = None
-        try:
-            if scheduler:
-                client = Client(scheduler)
-            else:
-                cluster = LocalCluster(n_workers=max(1, workers), threads_per_worker=1,
-                                       processes=True, dashboard_address=None)
-                client = Client(cluster)
-        except OSError as err:
-            raise SandslugError(f"cannot reach the Dask scheduler {scheduler!r}: {err}",
-                                "scheduler") from None
+        client, cluster = dask_client(workers, scheduler)
         try:
             futs = {client.submit(run_point, specs_json[k], str(out / "points" / k),
                                   key=f"sandslug-{k}", pure=False, retries=2): k for k in jobs}
@@ -273,13 +329,8 @@ def _execute(jobs: dict, out, workers, scheduler, progress, label="sweep") -> di
                 record(k, res)
                 if bar is not None:
                     bar.advance()
-        except KeyboardInterrupt:  # Ctrl-C: stop the workers quietly (the CLI says what is kept)
-            logging.getLogger("distributed").setLevel(logging.CRITICAL)
-            raise
-        finally:
-            client.close()
-            if cluster is not None:
-                cluster.close()
+        finally:  # Ctrl-C too: stop the workers quietly (the CLI says what is kept)
+            close_quietly(client, cluster)
     return failed
 
 

@@ -17,7 +17,6 @@ LocalCluster of ``--workers`` processes, or a running scheduler with ``--schedul
 from __future__ import annotations
 
 import json
-import logging
 import shutil
 import time
 import traceback
@@ -26,10 +25,9 @@ from pathlib import Path
 from typing import Any, Callable
 
 from .. import io
-from ..errors import SandslugError
 from ..scenarios.targets.plate import PT_MAX_CODE
 from ..spec import Spec
-from ..sweep import SUMMARY_VARS, point_key, run_point
+from ..sweep import SUMMARY_VARS, close_quietly, dask_client, echo_warnings, point_key, run_point
 
 # the dimensional results of summary.json (issue 11; docs/contracts.md) a design reports
 DIMENSIONAL = ("areal_mass", "I0", "I_t_max", "I_t_avg", "I_t_final", "p_t_max", "p_f_max",
@@ -82,7 +80,13 @@ def summary_values(summary: dict, spec: Spec) -> dict:
             out["stroke_max"] = out["eps_c_max"] * c
     reg = summary.get("regime")
     out["regime"] = reg if isinstance(reg, str) else None
-    out["complete"] = final_but_for_end(summary)
+    # one meaning of `complete` wherever it is read: summary.json's; `final`: the design's
+    # reading (complete, or incomplete only for ending at the design end: FINAL_CODES)
+    out["complete"] = bool(summary.get("complete", False)) and summary.get("status") is None
+    out["final"] = final_but_for_end(summary)
+    codes = list(summary.get("warning_codes") or [])
+    out["warning_codes"] = codes
+    out["densified"] = "core_densified" in codes
     return out
 
 
@@ -182,19 +186,14 @@ def _spec_json(spec: Spec) -> str:
 def run_injected(fn: EvaluateFn, spec: Spec, folder: Path) -> dict:
     """An injected evaluation written like a point: ``spec.json`` and ``summary.json`` in a
     temporary folder renamed into place."""
-    tmp = folder.parent / f".{folder.name}.{uuid.uuid4().hex[:8]}.tmp"
     try:
-        summary = dict(fn(spec))
-        tmp.mkdir(parents=True)
-        io.write_text(tmp / "spec.json", _spec_json(spec) + "\n")
-        io.write_json(tmp / "summary.json", summary)
-        if folder.exists():
-            shutil.rmtree(tmp, ignore_errors=True)
-        else:
-            tmp.rename(folder)
+        with io.atomic_folder(folder) as tmp:
+            summary = dict(fn(spec))
+            tmp.mkdir(parents=True)
+            io.write_text(tmp / "spec.json", _spec_json(spec) + "\n")
+            io.write_json(tmp / "summary.json", summary)
         return {"status": "done", "summary": summary}
     except Exception as err:  # noqa: BLE001 — recorded, the search goes on
-        shutil.rmtree(tmp, ignore_errors=True)
         return {"status": "failed", "error": f"{type(err).__name__}: {err}",
                 "traceback": traceback.format_exc()}
 
@@ -246,6 +245,7 @@ class SerialRunner:
             res = run_injected(self.evaluate, spec, folder)
         else:
             res = run_evaluation(*self.store.job(key, spec, full))
+            echo_warnings(res)
             if res["status"] == "failed" and res.get("error", "").startswith("Interrupted"):
                 # Ctrl-C inside the time loop (sandslug.driver.Interrupted): stop the search
                 raise KeyboardInterrupt
@@ -259,21 +259,8 @@ class DaskRunner:
     """Points as Dask tasks (:func:`sandslug.sweep.run_point` on a worker)."""
 
     def __init__(self, store: PointStore, workers: int = 2, scheduler: str | None = None):
-        from dask.distributed import Client, LocalCluster
-
         self.store = store
-        self.cluster = None
-        try:
-            if scheduler:
-                self.client = Client(scheduler, timeout="20s")
-            else:
-                self.cluster = LocalCluster(n_workers=max(1, workers), threads_per_worker=1,
-                                            processes=True, dashboard_address=":0",
-                                            silence_logs=logging.ERROR)
-                self.client = Client(self.cluster)
-        except (OSError, TimeoutError) as err:
-            raise SandslugError(f"cannot reach the Dask scheduler {scheduler!r}: {err}",
-                                "scheduler") from None
+        self.client, self.cluster = dask_client(workers, scheduler)
         n = len(self.client.scheduler_info().get("workers", {})) if scheduler else workers
         self.capacity = max(1, n or workers or 1)
         self.futures: dict = {}
@@ -308,23 +295,14 @@ class DaskRunner:
                 res = fut.result()
             except Exception as err:  # noqa: BLE001 — a worker died for good, say
                 res = {"status": "failed", "error": f"{type(err).__name__}: {err}"}
+            echo_warnings(res)
             out.append((key, res))
         return out
 
     def close(self) -> None:
         # points in flight are dropped with their workers (a cancel makes every worker log it)
         self.futures.clear()
-        log = logging.getLogger("distributed")
-        level = log.level
-        log.setLevel(logging.ERROR)  # "worker still alive … killing" at shutdown is routine
-        try:
-            self.client.close()
-        finally:
-            try:
-                if self.cluster is not None:
-                    self.cluster.close()
-            finally:
-                log.setLevel(level)
+        close_quietly(self.client, self.cluster)
 
 
 def make_runner(store: PointStore, workers: int, scheduler: str | None,

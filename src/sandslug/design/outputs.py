@@ -48,8 +48,12 @@ LONG_NAMES = {
     "eps_c_max_over_eps_D": "maximum core compression over eps_D",
     "lumped_stroke_max": "core crush of the lumped model eps_c_max c",
     "lumped_eps_c_max_over_eps_D": "core compression of the lumped model over eps_D",
-    "complete": ("1 if every run of the design is final (summary.json complete, or incomplete "
-                 "only for ending at the design end)"),
+    "complete": "1 if every run of the design is complete (its summary.json's complete)",
+    "final": ("1 if every run's answer is final for the design (complete, or incomplete only "
+              "for ending at the design end: warning codes t_end_before_default, "
+              "core_densified, pt_max_mesh_sensitive)"),
+    "densified": "1 if a run's core densified (its answer depends on target.hardening_modulus)",
+    "warnings": "the warning codes of the design's runs (docs/contracts.md), ';'-separated",
     "point": "point folder(s) of the design's runs, relative to the design folder",
     "reason": "why the design was screened out or failed",
     "I_t_avg_over_I0": "time-averaged transmitted momentum I_t^avg/I_0",
@@ -57,6 +61,31 @@ LONG_NAMES = {
     "I_t_final_over_I0": "transmitted momentum at the end I_t/I_0",
     "p_t_bar_max": "maximum transmitted pressure p_t/p_0",
 }
+
+
+# the units a person reads (the table's header, the axes, the console), SI
+_SHOWN_UNITS = {"kg m-2": "kg/m²", "N s m-2": "N s/m²", "Pa": "Pa", "m": "m", "s": "s"}
+_FIELD_UNITS = (("thickness", "m"), ("width", "m"), ("height", "m"), ("span", "m"),
+                ("lateral_size", "m"), ("diameter", "m"), ("density", "kg/m³"),
+                ("strength", "Pa"), ("modulus", "Pa"), ("yield", "Pa"), ("velocity", "m/s"))
+
+
+def unit_of(key: str) -> str:
+    """The unit of a column or variable (``target.core_thickness`` → m), "" where it has none
+    (normalised keys, flags, names)."""
+    base = key[:-4] if key.endswith("_std") else key
+    if base in UNITS:
+        return _SHOWN_UNITS.get(UNITS[base], UNITS[base])
+    if "." in base:
+        field = base.split(".", 1)[1]
+        return next((u for k, u in _FIELD_UNITS if k in field), "")
+    return ""
+
+
+def labelled(key: str) -> str:
+    """``key (unit)``, or the key where it has none."""
+    u = unit_of(key)
+    return f"{key} ({u})" if u else key
 
 
 def _num(x) -> bool:
@@ -72,7 +101,8 @@ def columns(design: Design) -> list[str]:
     if design.multi:
         cols.append("pareto")
     cols += ["regime", "lumped_regime", *DIMENSIONAL, "eps_c_max_over_eps_D",
-             "lumped_stroke_max", "lumped_eps_c_max_over_eps_D", "complete", "point", "reason"]
+             "lumped_stroke_max", "lumped_eps_c_max_over_eps_D", "complete", "final",
+             "densified", "warnings", "point", "reason"]
     return list(dict.fromkeys(cols))
 
 
@@ -104,6 +134,9 @@ def rows(design: Design, study) -> list[dict]:
         r["lumped_stroke_max"] = scr.get("stroke_max")
         r["lumped_eps_c_max_over_eps_D"] = scr.get("eps_c_max_over_eps_D")
         r["complete"] = vals.get("complete") if st == "done" else None
+        r["final"] = vals.get("final", vals.get("complete")) if st == "done" else None
+        r["densified"] = vals.get("densified") if st == "done" else None
+        r["warnings"] = ";".join(vals.get("warning_codes") or []) if st == "done" else ""
         r["point"] = ";".join(f"points/{k}" for k in a.get("keys") or [])
         r["reason"] = a.get("reason", "")
         r["keys"] = list(a.get("keys") or [])
@@ -144,7 +177,7 @@ def best_row(design: Design, rs: list[dict]) -> dict | None:
         cand = [r for r in cand if r["trial"] in front]
     if not cand:
         return None
-    return min(cand, key=lambda r: (r.get("complete") is False, _signed(design, r)[0]))
+    return min(cand, key=lambda r: (r.get("final") is False, _signed(design, r)[0]))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -184,15 +217,15 @@ def write_nc(path: Path, design: Design, rs: list[dict]) -> None:
         base = c[:-4] if c.endswith("_std") else c
         if base in UNITS:
             attrs["units"] = UNITS[base]
-        elif c not in ("status", "regime", "lumped_regime", "point", "reason"):
+        elif c not in ("status", "regime", "lumped_regime", "point", "reason", "warnings"):
             attrs["units"] = "1"
         var = next((v for v in design.variables if v.name == c), None)
-        if c in ("feasible", "pareto", "complete"):
+        if c in ("feasible", "pareto", "complete", "final", "densified"):
             arr = np.array([-1 if v is None else int(bool(v)) for v in vals], dtype=np.int8)
             attrs.update({"flag_values": np.array([0, 1], dtype=np.int8),
                           "flag_meanings": "false true", "_FillValue": np.int8(-1)})
         elif (var is not None and var.kind == "choice") or c in (
-                "status", "regime", "lumped_regime", "point", "reason"):
+                "status", "regime", "lumped_regime", "point", "reason", "warnings"):
             arr = np.array(["" if v is None else str(v) for v in vals], dtype=str)
             attrs.pop("units", None)
         else:
@@ -298,3 +331,44 @@ def read_history_csv(path: Path) -> dict[str, np.ndarray] | None:
         head = f.readline().strip().split(",")
     data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
     return {k: data[:, i] for i, k in enumerate(head)}
+
+
+ACTIVE = 0.02  # a constraint within 2 % of its bound at the best design is active
+ON_BOUND = 0.01  # a variable within 1 % of its range (log range where log) sits on its bound
+
+
+def best_flags(design: Design, rs: list[dict], best: dict | None) -> list[str]:
+    """What an engineer judges the answer by, one line each: how many finished designs (and
+    whether the best) densified, the constraints active at the best design, the variables that
+    sit on a bound of their range."""
+    out = []
+    done = [r for r in rs if r["status"] == "done"]
+    dens = [r for r in done if r.get("densified")]
+    if dens:
+        which = ("every" if len(dens) == len(done) else f"{len(dens)} of {len(done)}")
+        also = (", the best too" if best is not None and best.get("densified") and
+                len(dens) < len(done) else "")
+        out.append(f"{which} finished design's core densified{also}: those answers depend on "
+                   "target.hardening_modulus (E_t; docs/trust.md)")
+    if best is None:
+        return out
+    for c in design.constraints:
+        v = best.get(c.key)
+        if c.key == "regime" or not _num(v):
+            continue
+        for bound, side in ((c.max, "max"), (c.min, "min")):
+            if bound is not None and abs(v - bound) <= ACTIVE * max(abs(bound), 1e-300):
+                out.append(f"active constraint at the best design: {c.key} = {v:.4g} "
+                           f"{unit_of(c.key)} against its {side} {bound:g}".replace("  ", " "))
+    for v in design.variables:
+        x = best.get(v.name)
+        if v.kind == "choice" or not _num(x):
+            continue
+        span = (math.log(v.high / v.low) if v.log else v.high - v.low) or 1.0
+        for bound, side in ((v.low, "low"), (v.high, "high")):
+            d = abs(math.log(x / bound)) if v.log else abs(x - bound)
+            if d <= ON_BOUND * span:
+                out.append(f"the best design sits on the {side} bound of {v.name} = {x:.4g} "
+                           f"{unit_of(v.name)} (its range {v.low:g}–{v.high:g}): the optimum "
+                           "may lie beyond it".replace("  ", " "))
+    return out

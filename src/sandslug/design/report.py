@@ -5,6 +5,7 @@ G-III, and the table of designs. Figures go to ``DIR/figures/`` (PNG)."""
 from __future__ import annotations
 
 import html
+import json
 import math
 from pathlib import Path
 
@@ -21,7 +22,7 @@ from ..diagnostics import smooth  # noqa: E402
 from ..errors import SandslugError  # noqa: E402
 from ..lumped import regime_map  # noqa: E402
 from ..studies.regime_maps import REGIME_COLOURS  # noqa: E402
-from .outputs import columns, read_history_csv  # noqa: E402
+from .outputs import best_flags, columns, labelled, read_history_csv  # noqa: E402
 from .problem import Design  # noqa: E402
 
 STYLE = """body{font-family:system-ui,sans-serif;margin:0;background:#f6f6f4;color:#222}
@@ -92,8 +93,8 @@ def fig_objectives(design: Design, rs: list[dict], best, path: Path) -> Path:
                 pad = (var.high / var.low) ** 0.03 if var.log else 0.03 * (var.high - var.low)
                 ax.set_xlim(*((var.low / pad, var.high * pad) if var.log
                               else (var.low - pad, var.high + pad)))
-            ax.set_xlabel(var.name)
-            ax.set_ylabel(obj)
+            ax.set_xlabel(labelled(var.name))
+            ax.set_ylabel(labelled(obj))
             ax.grid(alpha=0.3)
     axes[0][-1].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     fig.suptitle(f"{design.name}: objective against each variable", fontsize=10)
@@ -114,8 +115,8 @@ def fig_pareto(design: Design, rs: list[dict], best, path: Path) -> Path:
                 label="Pareto front (feasible)")
     if best is not None:
         ax.plot(best[a], best[b], "*", color="C3", ms=13, label="best.toml")
-    ax.set_xlabel(f"{a} ({design.directions[0]})")
-    ax.set_ylabel(f"{b} ({design.directions[1]})")
+    ax.set_xlabel(f"{labelled(a)}, {design.directions[0]}")
+    ax.set_ylabel(f"{labelled(b)}, {design.directions[1]}")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     return _save(fig, path)
@@ -152,6 +153,7 @@ def fig_regime_map(design: Design, groups: list[dict], best, path: Path) -> tupl
                   norm=BoundaryNorm([0.5, 1.5, 2.5, 3.5, 4.5], 4), shading="nearest",
                   rasterized=True)
     ax.contour(h_ax, s_ax, r.astype(float), levels=[1.5, 2.5, 3.5], colors="k", linewidths=1)
+    labels = []
     for g in groups:
         row = g["row"]
         st = row["status"]
@@ -160,8 +162,10 @@ def fig_regime_map(design: Design, groups: list[dict], best, path: Path) -> tupl
                 mfc="none" if st != "done" else "#1f3b57", mec="#1f3b57" if st == "done"
                 else "0.4")
         if st == "done" and row.get("regime"):
-            ax.annotate(row["regime"], (g["H_bar"], max(g["sigma_bar"], 1e-4)), xytext=(4, 3),
-                        textcoords="offset points", fontsize=7, color="#7a0019")
+            labels.append((g["H_bar"], max(g["sigma_bar"], 1e-4), row["regime"]))
+    for x, y, lab in _spread_labels(labels):  # never one label over another
+        ax.annotate(lab, (x, y), xytext=(4, 3), textcoords="offset points", fontsize=7,
+                    color="#7a0019")
     if best is not None:
         ax.plot(ref["H_bar"], ref["sigma_bar"], "*", color="C3", ms=15, label="best")
     ax.plot([], [], "o", color="#1f3b57", label="coupled run (its regime)")
@@ -188,6 +192,22 @@ def fig_regime_map(design: Design, groups: list[dict], best, path: Path) -> tupl
     return _save(fig, path), note
 
 
+def _spread_labels(labels, min_sep: float = 0.06):
+    """The (x, y, text) labels of a log–log plot that keep apart: a label within ``min_sep``
+    decades of one already placed is dropped where it says the same and merged (``II/III``)
+    where it says something else, so no label covers another."""
+    placed: list[list] = []
+    for x, y, lab in labels:
+        lx, ly = math.log10(x), math.log10(y)
+        near = next((p for p in placed if abs(p[3] - lx) < min_sep * 3 and
+                     abs(p[4] - ly) < min_sep), None)
+        if near is None:
+            placed.append([x, y, lab, lx, ly])
+        elif lab not in near[2].split("/"):
+            near[2] = "/".join(sorted(set(near[2].split("/")) | {lab}))
+    return [(p[0], p[1], p[2]) for p in placed]
+
+
 P_T_SMOOTH_US = 1.0  # moving average of p_t for the figure (µs): a disc's contact is a spike
 
 
@@ -195,6 +215,12 @@ def fig_histories(runs: dict[str, Path], path: Path) -> Path | None:
     """p_t, I_t and ε_c against t (dimensional) of the runs in ``runs`` {label: folder}."""
     hs = {lab: read_history_csv(d / "history.csv") for lab, d in runs.items()}
     hs = {k: v for k, v in hs.items() if v is not None}
+    I0 = {}  # each run's own I_0: the momentum axis is I_t/I_0, so slugs of any H compare
+    for lab, d in runs.items():
+        try:
+            I0[lab] = float(json.loads((d / "summary.json").read_text())["I0"])
+        except (OSError, KeyError, ValueError, TypeError):
+            I0[lab] = None
     if not hs:
         return None
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))
@@ -202,10 +228,11 @@ def fig_histories(runs: dict[str, Path], path: Path) -> Path | None:
         t = h["t"] * 1e6
         st = dict(color=f"C{i}", lw=1.2 if i == 0 else 0.9)
         axes[0].plot(t, smooth(t, h["p_t"] / 1e6, P_T_SMOOTH_US), label=lab, **st)
-        axes[1].plot(t, h["I_t"], label=lab, **st)
+        if I0.get(lab):
+            axes[1].plot(t, h["I_t"] / I0[lab], label=lab, **st)
         if "eps_c" in h:
             axes[2].plot(t, h["eps_c"], label=lab, **st)
-    for ax, yl in zip(axes, ("p_t (MPa)", "I_t (N s/m²)", "ε_c")):
+    for ax, yl in zip(axes, ("p_t (MPa)", "I_t/I_0 (each run's own I_0)", "ε_c")):
         ax.set_xlabel("t (µs)")
         ax.set_ylabel(yl)
         ax.grid(alpha=0.3)
@@ -251,6 +278,8 @@ def write_report(out: Path, design: Design, rs: list[dict], best, refs: dict[str
                  f"(lumped {best.get('lumped_regime')})</li>")
     else:
         summ += "<li>no feasible design finished: no best.toml</li>"
+    for line in best_flags(design, rs, best):
+        summ += f"<li><b>{html.escape(line)}</b></li>"
     section("Summary", summ + "</ul>")
     if rs:
         p = fig_objectives(design, rs, best, figs / "objectives.png")
@@ -278,9 +307,11 @@ def write_report(out: Path, design: Design, rs: list[dict], best, refs: dict[str
                     "Transmitted pressure (moving average over 1 µs), transmitted momentum and "
                     "core compression of the best "
                     "design beside the same slug on a rigid target and the paper's G-III "
-                    "(σ̄_c = 0.35, H̄ = 1, its own slug H = 10.37 mm, the base's width).")
+                    "(σ̄_c = 0.35, H̄ = 1, its own slug H = 10.37 mm, the base's width): the "
+                    "momentum is each run's over its own I_0, so a slug of another height "
+                    "compares.")
     cols = [c for c in columns(design) if c not in ("point",)]
-    head = "".join(f"<th>{html.escape(c)}</th>" for c in cols)
+    head = "".join(f"<th>{html.escape(labelled(c))}</th>" for c in cols)
     body = "".join(
         f'<tr class="{"best" if best is not None and r["trial"] == best["trial"] else r["status"]}'
         f'">' + "".join(_td(r.get(c)) for c in cols) + "</tr>" for r in rs)

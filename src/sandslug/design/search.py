@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import logging
 import math
-import signal
 import warnings
 from contextlib import contextmanager, nullcontext
 from pathlib import Path
@@ -34,6 +33,7 @@ from optuna.distributions import (CategoricalDistribution, FloatDistribution,
 from optuna.trial import TrialState
 
 from .. import io
+from ..driver import signal_flag
 from ..errors import SandslugError, SpecError
 from ..seeds import aggregate
 from ..spec import load_preset, with_overrides
@@ -83,25 +83,11 @@ def quiet_optuna():
 
 @contextmanager
 def stop_on_signals():
-    """SIGINT/SIGTERM set a flag (yielded as a callable) instead of raising wherever Python is:
-    the loop stops at its next step with a KeyboardInterrupt, never inside a cleanup that would
-    swallow it. (A run's own time loop catches them itself: sandslug.driver.)"""
-    flag = {"sig": None}
-
-    def handler(signum, frame):
-        flag["sig"] = signum
-
-    old = {}
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        try:
-            old[sig] = signal.signal(sig, handler)
-        except ValueError:  # not the main thread: leave signals alone
-            pass
-    try:
+    """SIGINT/SIGTERM set a flag (yielded as a callable, :func:`sandslug.driver.signal_flag`)
+    instead of raising wherever Python is: the loop stops at its next step with a
+    KeyboardInterrupt, never inside a cleanup that would swallow it."""
+    with signal_flag() as flag:
         yield lambda: flag["sig"] is not None
-    finally:
-        for sig, h in old.items():
-            signal.signal(sig, h)
 
 
 def open_study(design: Design, out: Path) -> optuna.Study:

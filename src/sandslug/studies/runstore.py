@@ -16,12 +16,11 @@ from pathlib import Path
 import meshio
 import numpy as np
 import xarray as xr
-from dask.distributed import LocalCluster
 
 from ..diagnostics import regime_of_history
 from ..seeds import Spread
 from ..spec import load_preset
-from ..sweep import Sweep, point_key, run_sweep
+from ..sweep import Sweep, local_cluster, point_key, run_sweep
 from .points import Point, packings
 
 
@@ -65,8 +64,7 @@ class RunStore:
             groups.setdefault(b, []).append(v)
         cluster = None
         if scheduler is None and workers > 0:
-            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                   dashboard_address=None)
+            cluster = local_cluster(workers)
             scheduler = cluster.scheduler_address
         try:
             for k, (b, vals) in enumerate(groups.items(), start=1):

@@ -9,18 +9,6 @@ responds elastically at E_c (docs/paper-notes.md C10; :func:`foam`). The update 
 (backward Euler per component, stable for any η/E_c against dt); the normal components are coupled
 through the elasticity and solved by Gauss–Seidel sweeps.
 
-**Compaction lock** (all finite H_t): a crushable foam cannot be squeezed below the volume of its
-cell walls, so, as explicit codes' crushable-foam laws stiffen towards full compaction (LS-DYNA
-MAT_CRUSHABLE_FOAM, Abaqus *CRUSHABLE FOAM with its volumetric hardening), component 2 flows in
-compression at most to κ_D + ln 2 (the densified core crushed to half its thickness at ε_D; for
-the library's cores about the density of the cell-wall solid, e.g. divinycell-h200: 1 − ε_D over
-2 against ρ_c/ρ_s ≈ 0.15) and then locks: it responds elastically at E_c, as the lock-up
-(H_t = ∞) does at κ_D. So J stays > 0 for any E_t ≥ 0, however soft. Lock-up itself is
-unchanged (it never reaches κ_D + ln 2), so the paper's plates (G-I … G-IV: E_t = 21 GPa, lock-up)
-keep their numbers bit for bit. Effect on I_t: none while the crush stays below κ_D + ln 2; a
-softer E_t whose crush would go beyond is stopped there, so its I_t lies between the soft law's
-and lock-up's (docs/trust.md).
-
 History: the plastic strains (ε^p_11, ε^p_22, ε^p_33, γ^p_12) in ``hist[e, H_EPS:H_EPS + 4]``.
 The foam's orthotropic axes stay aligned with the global axes (the plates barely rotate).
 """
@@ -49,7 +37,6 @@ N_HIST = N_EPS
 CRUSHES = True  # the critical dt allows for elements crushed towards ε_D
 # how E_t (the paper's "tangent modulus" beyond ε_D) becomes the plastic modulus H_t
 HARDENING = ("tangent", "plastic")
-LOCK_BEYOND_D = math.log(2.0)  # compaction lock: compressive κ ≤ κ_D + ln 2 (module docstring)
 
 
 def foam(
@@ -142,9 +129,6 @@ def _flow(se, ep, ik, ikH, Y0, epsD, H, hard):
         return -lam
     if hard and se < 0.0:
         kap = -ep
-        kap_lock = epsD + LOCK_BEYOND_D  # the compaction lock (module docstring)
-        if kap >= kap_lock:
-            return 0.0
         if kap > epsD:
             Ycur = Y0 + H * (kap - epsD)
         else:
@@ -157,8 +141,6 @@ def _flow(se, ep, ik, ikH, Y0, epsD, H, hard):
             lam = (a - Y0) * ik
             if kap + lam > epsD:
                 lam = (a - Y0 + H * (epsD - kap)) * ikH
-        if kap + lam > kap_lock:
-            lam = kap_lock - kap
         return -lam
     if a <= Y0:
         return 0.0
@@ -178,8 +160,6 @@ def yields(t11, t22, t33, t12, mtab, k, hist, e):
     Y2 = Y0
     if t22 < 0.0 and -ep2 > epsD:
         Y2 = Y0 + H * (-ep2 - epsD)
-        if -ep2 >= epsD + LOCK_BEYOND_D:  # compacted: locked in compression
-            Y2 = math.inf
     return abs(t11) > Y0 or abs(t22) > Y2 or abs(t33) > Y0 or abs(t12) > Y0
 
 
