@@ -165,7 +165,7 @@ def snapshot_png(fr: Frame, path: Path, time_unit: float, field: str | None = No
         if metal is not None:  # plastic metal: by ε̄^p; the foam (if any) by ε^p_22 as before
             m = metal[owner]
             eq = np.asarray(fr.cell_data["eps_p_eq"], float)[owner]
-            tp = ax.tripcolor(X, Y, tri[m], facecolors=eq[m], cmap="inferno_r",
+            tp = ax.tripcolor(X, Y, tri[m], facecolors=eq[m], cmap="cividis_r",
                               edgecolors="none")
             bars.append((tp, FIELD_LABELS["eps_p_eq"][1]))
             tri, owner = tri[~m], owner[~m]

@@ -57,6 +57,7 @@ FOAM = 1  # material id of the core
 SETTLE_PERIODS = 4
 SETTLE_BAND = 0.002
 PLASTIC_STOPPED = 0.001
+LATE = 0.5  # the ringing is read from t_min + LATE (t - t_min) on (the latter half)
 FACE_ASPECT = 5.0  # the default element length / face row thickness (SRI quads bend exactly)
 MIN_COLUMNS = 40  # at least this many elements along the span
 
@@ -420,7 +421,7 @@ class Settled:
         if t <= self.t_min:
             return False
         ts, ws, work = np.asarray(self.t), np.asarray(self.w), np.asarray(self.work)
-        late = ts >= self.t_min + 0.5 * (t - self.t_min)
+        late = ts >= self.t_min + LATE * (t - self.t_min)
         if late.sum() < 8 * SETTLE_PERIODS:
             return False
         tl, wl = ts[late], ws[late]
