@@ -1,6 +1,7 @@
 """Coupled discs + FE structure (§3.1, 3.4): momentum, the core's crush against the lumped model,
 attachment-independence of the compression, an elastic-only core, resume bit for bit."""
 
+import json
 import signal
 import subprocess
 import sys
@@ -112,9 +113,14 @@ def test_sigterm_checkpoints_and_exits_cleanly(tmp_path):
     time.sleep(1.0)
     p.send_signal(signal.SIGTERM)
     _, err = p.communicate(timeout=60)
-    assert p.returncode == 130
+    assert p.returncode == 143  # 128 + SIGTERM (issue 24)
     assert "sandslug resume" in err and "Traceback" not in err
     assert (out / "checkpoints" / "checkpoint.npz").exists()
+    # and a readable partial history beside the checkpoint (issue 24)
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "interrupted" and s["complete"] is False
+    h = np.genfromtxt(out / "history.csv", delimiter=",", names=True)
+    assert len(h) > 2 and np.all(np.diff(h["t"]) > 0)
 
 
 def test_plate_by_dimensions_equals_plate_by_groups():
