@@ -308,3 +308,20 @@ def test_best_flags_say_densified_active_and_on_bound():
                for ln in lines)
     assert any("active constraint" in ln and "areal_mass = 19.8 kg/m²" in ln for ln in lines)
     assert any("high bound of target.face_thickness" in ln and " m " in ln for ln in lines)
+
+
+def test_a_workers_warnings_reach_this_process_once():
+    """A point's run (on a worker) returns its warnings; they are issued here once each, as
+    the CLI's one-line ``warning: …`` (not the worker's raw Python warning with source line)."""
+    import warnings
+
+    from sandslug import sweep
+
+    sweep._ECHOED.clear()
+    res = {"status": "done", "warnings": ["the core's mesh is too coarse", "p_t_max is …"]}
+    with warnings.catch_warnings(record=True) as got:
+        warnings.simplefilter("always")
+        sweep.echo_warnings(res)
+        sweep.echo_warnings(res)  # a second point with the same warning: not again
+    assert [str(w.message) for w in got] == res["warnings"]
+    assert all(w.category is sweep.PointWarning for w in got)
