@@ -500,9 +500,8 @@ class CommandInterrupted(Exception):
 def _exit_code_of(e: BaseException | None) -> int:
     """130 for Ctrl-C, 143 for SIGTERM (also where click wrapped it in an Abort)."""
     while e is not None:
-        code = getattr(e, "exit_code", None)
-        if isinstance(e, (Terminated, Interrupted, CommandInterrupted)) and code:
-            return code
+        if isinstance(e, (Terminated, Interrupted, CommandInterrupted)) and e.exit_code:
+            return e.exit_code
         e = e.__cause__ or e.__context__
     return _SIGNALLED["code"]
 

@@ -55,6 +55,8 @@ class BlowUpError(RuntimeError):
     """A simulation that produced NaN, an inverted element, a lost disc, …"""
 
     exit_code = 3
+    element: int | None = None  # an FE blow-up: the inverted element (sandslug.fe.blowup)
+    law: int | None = None  # and its law's id (fe.materials.KIND), for the likely cause
 
 
 class Coded(str):

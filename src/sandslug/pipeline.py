@@ -191,13 +191,13 @@ def blowup_hint(sp: S.Spec, err: BlowUpError) -> str:
 
     dt = (f"lower run.fe_safety (now {sp.run.fe_safety:g})" if sp.run.dt is None else
           f"lower run.dt (now {sp.run.dt:g} s) or leave it out")
-    if getattr(err, "law", None) == FOAM:
+    if err.law == FOAM:
         t = sp.target
         rows = (f", or refine the core (target.core_layers = {t.core_layers})"
                 if "core_layers" in type(t).model_fields else "")
         return (f"likely cause: a core element crushed through (its shock too sharp for the "
                 f"mesh, or a very soft densified core: target.hardening_modulus); {dt}{rows}")
-    if getattr(err, "element", None) is not None:
+    if err.element is not None:
         return f"likely cause: the time step for the structure's deformation; {dt}"
     return f"likely cause: an unstable time step; {dt}"
 

@@ -87,19 +87,13 @@ def _duration(h: float) -> str:
     return f"{h * 60.0:.2g} min" if h * 60.0 >= 1.0 else f"{h * 3600.0:.2g} s"
 
 
-def _value(spec, key: str):
-    section, name = key.split(".", 1)
-    sec = getattr(spec, section)
-    if name not in type(sec).model_fields:
-        return None
-    return getattr(sec, name)
-
-
 def unit_slips(spec) -> list[str]:
     """One line for each dimension far outside its field's physical range (:data:`RANGES`)."""
     out = []
+    values = {f"{sec}.{k}": v for sec in ("sand", "target")
+              for k, v in spec.model_dump()[sec].items()}
     for key, lo, hi, unit, what in RANGES:
-        v = _value(spec, key)
+        v = values.get(key)
         if not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
             continue
         if v > 10.0 * hi or v < 0.1 * lo:

@@ -216,7 +216,7 @@ def _range(design: Design, key: str) -> tuple[float, float] | None:
         if v.name == key and v.kind != "choice":
             return float(v.low), float(v.high)
     sec, name = key.split(".", 1)
-    val = getattr(getattr(design.base, sec), name, None)
+    val = design.base.model_dump().get(sec, {}).get(name)
     return (float(val), float(val)) if isinstance(val, (int, float)) else None
 
 
