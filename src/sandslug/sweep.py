@@ -209,12 +209,16 @@ def local_cluster(workers: int):
 
     from dask.distributed import LocalCluster
 
-    old = signal.signal(signal.SIGINT, signal.SIG_IGN)  # inherited by the spawned processes
+    try:
+        old = signal.signal(signal.SIGINT, signal.SIG_IGN)  # inherited by the spawned processes
+    except ValueError:  # not the main thread: leave signals alone
+        old = None
     try:
         return LocalCluster(n_workers=max(1, workers), threads_per_worker=1, processes=True,
                             dashboard_address=None, silence_logs=logging.ERROR)
     finally:
-        signal.signal(signal.SIGINT, old)
+        if old is not None:
+            signal.signal(signal.SIGINT, old)
 
 
 def dask_client(workers: int, scheduler: str | None):
