@@ -225,9 +225,9 @@ def simulate(
     if checkpoint_every is not None:
         sets = list(sets) + [f"run.checkpoint_every={checkpoint_every}"]
     sp = build_spec(spec_file, preset, attachment, t_end_bar, cb_over_H, frames, sets, t_end)
-    with time_bar(sp.name) as cb:
-        s = simulate_to(out, sp, overwrite, progress=cb, force=force,
-                        notify=lambda line: print(line, file=sys.stderr, flush=True))
+    estimate: list = []  # printed as the work starts (an input error found first: not at all)
+    with time_bar(sp.name, estimate) as cb:
+        s = simulate_to(out, sp, overwrite, progress=cb, force=force, notify=estimate.append)
     typer.echo(console_line(s, core=sp.target.kind == "plate"))
     shown = set(sp.target.checks(sp.sand))  # already printed as Python warnings
     for w in s.get("warnings", []):

@@ -59,14 +59,17 @@ class _Lines:
 class _Bar:
     """A bar drawn at its first update (rich on a terminal, plain lines off one)."""
 
-    def __init__(self, label: str, columns, total: float, fields: dict):
+    def __init__(self, label: str, columns, total: float, fields: dict, preface=None):
         self.label, self.columns, self.total, self.fields = label, columns, total, fields
+        self.preface = preface if preface is not None else []  # lines printed before the bar
         self.rich = None
         self.lines = None
         self.task = None
 
     def update(self, completed: float, what: str, **fields) -> None:
         if self.rich is None and self.lines is None:
+            for line in self.preface:  # e.g. the run's estimate: only once the work starts
+                print(line, file=sys.stderr, flush=True)
             if _is_terminal():
                 from rich.progress import Progress
 
@@ -97,9 +100,11 @@ def _time_columns():
 
 
 @contextmanager
-def time_bar(label: str):
-    """A progress bar over simulated time: yields ``progress(t, t_end)`` (seconds)."""
-    bar = _Bar(label, _time_columns, 1.0, {"t_us": 0.0, "t_end_us": 0.0})
+def time_bar(label: str, preface: list | None = None):
+    """A progress bar over simulated time: yields ``progress(t, t_end)`` (seconds). The lines
+    of ``preface`` (a list that may still grow) go to stderr just before the bar is first
+    drawn: never before an input error found while the run is set up."""
+    bar = _Bar(label, _time_columns, 1.0, {"t_us": 0.0, "t_end_us": 0.0}, preface)
 
     def cb(t: float, t_end: float):
         frac = min(t / t_end, 1.0) if t_end > 0 else 1.0
