@@ -6,13 +6,20 @@ that blows up exits 3 after keeping what it wrote; an interrupted run exits 130.
 
 from __future__ import annotations
 
-import json
-import sys
-from pathlib import Path
-from typing import List, Optional
+import signal as _signal
 
-import click
-import typer
+# a script's background job starts with SIGINT ignored: honour it from here on (main() installs
+# the handlers of both SIGINT and SIGTERM before any heavy import)
+if _signal.getsignal(_signal.SIGINT) == _signal.SIG_IGN:
+    _signal.signal(_signal.SIGINT, _signal.default_int_handler)
+
+import json  # noqa: E402
+import sys  # noqa: E402
+from pathlib import Path  # noqa: E402
+from typing import List, Optional  # noqa: E402
+
+import click  # noqa: E402
+import typer  # noqa: E402
 
 try:  # typer >= 0.20 vendors its own click
     from typer._click import exceptions as _tce
@@ -27,19 +34,14 @@ except ImportError:  # pragma: no cover
 
 from . import __version__
 from . import params as P
-from .driver import Interrupted
-from .errors import BlowUpError, SandslugError, SpecError
-from .io import prepare_output_dir
-from .library import cores
-from .lumped import solve
-from .pipeline import build_spec, lumped_summary, map_marks, simulate_to
+from .errors import BlowUpError, Interrupted, SandslugError, SpecError, Terminated
+from .presets import PRESET_NAMES
+from .console import print_lumped, console_line, interrupted_message
 from .progress import time_bar
-from .spec import PRESET_NAMES, load_spec_file
-from .studies.regime_maps import write_map
-from .seeds import check_seeds
-from .sweep import load_sweep, run_sweep
-from .design import load_design, run_design
-from .design.compare import compare as compare_runs, table_lines
+
+# Everything heavy (numba kernels, scipy, matplotlib, xarray, dask, optuna, and the spec, which
+# imports the target kinds) is imported inside the command that uses it: --help, --version and
+# an error in the arguments answer at once (tests/test_cli_startup.py checks the module list).
 
 app = typer.Typer(
     add_completion=False,
@@ -103,6 +105,9 @@ def lumped(
     also prints the answer in SI units: the stroke, the times in seconds, I_t in N s/m², the areal
     mass (per unit area of plate; 2D: per metre of depth).
     """
+    from .pipeline import lumped_summary
+    from .spec import load_spec_file
+
     groups = {"--sigma-bar": sigma_bar, "--H-bar": H_bar, "--psi": psi, "--m-bar": m_bar,
               "--rho-bar": rho_bar, "--eps-D": eps_D, "--rho-max": rho_max}
     if spec_file is not None:
@@ -110,8 +115,15 @@ def lumped(
         if given:
             raise SandslugError(f"give the plate by --spec FILE or by its groups, not both: drop "
                                 f"{', '.join(given)} (the spec file fixes them)", "spec")
-        d = lumped_summary(load_spec_file(spec_file), source=str(spec_file))
+        sp = load_spec_file(spec_file)
+        from .plausible import unit_slips
+
+        for w in unit_slips(sp):  # the same lines as simulate's
+            _warn(w)
+        d = lumped_summary(sp, source=str(spec_file))
     else:
+        from .lumped import solve
+
         if sigma_bar is None or H_bar is None:
             raise SandslugError("give --sigma-bar and --H-bar (the plate's groups), or --spec FILE",
                                 "sigma_bar")
@@ -122,68 +134,11 @@ def lumped(
     if as_json:
         typer.echo(json.dumps(d))
         return
-    _print_lumped(d, dimensional=spec_file is not None)
+    print_lumped(d, dimensional=spec_file is not None)
 
 
 def _or(v, default):
     return default if v is None else v
-
-
-def _fmt(v, unit: str = "", scale: float = 1.0, digits: int = 4) -> str:
-    if v is None:
-        return "—"
-    if isinstance(v, str):
-        return v
-    return f"{v * scale:.{digits}g}{' ' + unit if unit else ''}"
-
-
-def _print_lumped(d: dict, dimensional: bool) -> None:
-    """The lumped answer as tables for people (the layout is not a contract)."""
-    from rich.console import Console
-    from rich.table import Table
-
-    con = Console()
-    title = (f"lumped model (§2): {d['name']}" if dimensional else
-             f"lumped model (§2): σ̄_c = {d['sigma_bar']:g}, H̄ = {d['H_bar']:g}, "
-             f"ψ = {d['psi']:g}")
-    if dimensional:
-        p = Table(title=f"{title}: the plate (per unit area; 2D, per metre of depth)")
-        p.add_column("quantity")
-        p.add_column("value", justify="right")
-        mat = f" ({d['core_material']})" if d.get("core_material") else ""
-        for label, v in (
-            ("face sheet h, m_f", f"{_fmt(d['face_thickness'], 'mm', 1e3)}, "
-                                  f"{_fmt(d['face_mass'], 'kg/m²')}"),
-            (f"core c, ρ_c{mat}", f"{_fmt(d['core_thickness'], 'mm', 1e3)}, "
-                                  f"{_fmt(d['core_density'], 'kg/m³')}"),
-            ("core σ_c, E_c", f"{_fmt(d['core_strength'], 'MPa', 1e-6)}, "
-                              f"{_fmt(d['core_modulus'], 'GPa', 1e-9)}"),
-            ("slug H, v_0", f"{_fmt(d['slug_height'], 'mm', 1e3)}, {_fmt(d['velocity'], 'm/s')}"),
-            ("areal mass m_f + ρ_c c", _fmt(d["areal_mass"], "kg/m²")),
-            ("I_0 = ρ̄ ρ_s H v_0", _fmt(d["I0"], "N s/m²")),
-        ):
-            p.add_row(label, v)
-        con.print(p)
-    t = Table(title=title if not dimensional else "groups and answer")
-    t.add_column("quantity")
-    t.add_column("value", justify="right")
-    if dimensional:
-        t.add_column("SI", justify="right")
-    rows = [("σ̄_c", d["sigma_bar"], None), ("H̄", d["H_bar"], None), ("ψ", d["psi"], None),
-            ("m̄", d["m_bar"], None), ("regime", d["regime"], None),
-            ("ε_c^max/ε_D", d["eps_c_max_over_eps_D"],
-             "stroke " + _fmt(d.get("stroke_max"), "m")),
-            ("t̄ end of core compression", d["t_bar_end"], _fmt(d.get("t_end"), "s")),
-            ("t̄ core densified", d["t_bar_core_densified"], _fmt(d.get("t_core_densified"), "s")),
-            ("t̄ sand densified", d["t_bar_sand_densified"], _fmt(d.get("t_sand_densified"), "s")),
-            ("v̄ at sand densification", d["v_bar_sand_densified"], None),
-            ("I_t/I_0", d["I_t_over_I0"], _fmt(d.get("I_t"), "N s/m²"))]
-    for label, v, si in rows:
-        cells = [label, _fmt(v, digits=6)]
-        if dimensional:
-            cells.append(si or "")
-        t.add_row(*cells)
-    con.print(t)
 
 
 @app.command("map", short_help="Regime map of Fig. 5 (NetCDF + PNG), with --mark FILE plates.")
@@ -205,6 +160,10 @@ def map_(
     """Regime map (Fig. 5): DIR/regime_map.nc and DIR/regime_map.png, with --mark plates."""
     if n < 2 or n > 5000:
         raise SandslugError(f"--n = {n} must lie in [2, 5000]", "n")
+    from .io import prepare_output_dir
+    from .pipeline import map_marks
+    from .studies.regime_maps import write_map
+
     mm = map_marks(mark, {"psi": psi, "m_bar": m_bar, "rho_bar": rho_bar, "eps_D": eps_D,
                           "rho_max": rho_max})
     for w in mm["warnings"]:
@@ -256,45 +215,25 @@ def simulate(
                                                    help="Steps between checkpoints (for "
                                                         "sandslug resume)."),
     overwrite: bool = OverwriteOpt,
+    force: bool = typer.Option(False, "--force",
+                               help="Run even beyond the plausibility limits (run.max_particles, "
+                                    "run.max_elements, memory, days)."),
 ):
     """Run a scenario: history.csv/.nc, summary.json and plots in --out."""
+    from .pipeline import build_spec, simulate_to
+
     if checkpoint_every is not None:
         sets = list(sets) + [f"run.checkpoint_every={checkpoint_every}"]
     sp = build_spec(spec_file, preset, attachment, t_end_bar, cb_over_H, frames, sets, t_end)
-    with time_bar(sp.name) as cb:
-        s = simulate_to(out, sp, overwrite, progress=cb)
+    estimate: list = []  # printed as the work starts (an input error found first: not at all)
+    with time_bar(sp.name, estimate) as cb:
+        s = simulate_to(out, sp, overwrite, progress=cb, force=force, notify=estimate.append)
     typer.echo(console_line(s, core=sp.target.kind == "plate"))
     shown = set(sp.target.checks(sp.sand))  # already printed as Python warnings
     for w in s.get("warnings", []):
         if w not in shown:
             print(f"warning: {w}", file=sys.stderr)
     typer.echo(f"wrote {out}")
-
-
-def console_line(s: dict, core: bool) -> str:
-    """The line ``simulate`` prints: the regime (plates), the I_t ratios with I_t in N s/m²,
-    ε_c (plates), the areal mass, completeness, counts (docs/outputs.md lists the keys)."""
-    def num(k):
-        v = s.get(k)
-        return f"{v:.4g}" if isinstance(v, float) else str(v)
-
-    parts = [f"regime={s['regime']}"] if core and s.get("regime") else []
-    for k in ("I_t_max", "I_t_avg", "I_t_final"):
-        if s.get(f"{k}_over_I0") is not None:
-            si = f" ({s[k]:.4g} N s/m^2)" if s.get(k) is not None else ""
-            parts.append(f"{k}_over_I0={num(k + '_over_I0')}{si}")
-    if core:
-        parts.append(f"eps_c_max_over_eps_D={num('eps_c_max_over_eps_D')}")
-    for k in ("w_max", "w_final"):  # beams
-        if s.get(k) is not None:
-            parts.append(f"{k}={num(k)} m")
-    if s.get("areal_mass") is not None:
-        parts.append(f"areal_mass={num('areal_mass')} kg/m^2")
-    if "complete" in s:
-        parts.append(f"complete={str(bool(s['complete'])).lower()}")
-    parts += [f"{k}={num(k)}" for k in ("n_particles", "n_elements", "n_steps", "wall_time_s")
-              if s.get(k) is not None]
-    return " ".join(parts)
 
 
 @app.command("export-lammps",
@@ -311,6 +250,7 @@ def export_lammps(
 ):
     """Write a LAMMPS input and data file for the same slug (cross-check against LAMMPS)."""
     from .io import prepare_output_dir
+    from .pipeline import build_spec
 
     sp = build_spec(spec_file, preset)
     if sp.target.has_structure:  # LAMMPS gets the discs only: a target without a structure
@@ -340,20 +280,23 @@ def sweep(
     """Run a parameter sweep on Dask: DIR/points/<key>/, DIR/results.nc (re-run to resume)."""
     if workers < 0:
         raise SandslugError(f"--workers {workers} must be >= 0", "workers")
+    from .seeds import check_seeds
+    from .sweep import load_sweep, run_sweep
+
     sw = load_sweep(sweep_file)
     if seeds is not None:
         sw = sw.with_seeds(check_seeds(seeds, "--seeds"))
     out.mkdir(parents=True, exist_ok=True)
     try:
         r = run_sweep(sw, out, workers=workers, scheduler=scheduler)
-    except (KeyboardInterrupt, Interrupted):
+    except (KeyboardInterrupt, Interrupted) as e:
         keys = set(k for ks in sw.keys() for k in ks)
         done = sum((out / "points" / k / "summary.json").exists() for k in keys)
         what = "points" if sw.seeds == 1 else f"runs ({len(sw.specs)} points × {sw.seeds} seeds)"
         raise CommandInterrupted(
             f"sweep interrupted: {done} of {len(keys)} {what} finished (kept in "
             f"{out / 'points'}); the same command goes on: sandslug sweep {sweep_file} --out "
-            f"{out}" + (f" --seeds {seeds}" if seeds is not None else "")) from None
+            f"{out}" + (f" --seeds {seeds}" if seeds is not None else ""), e) from None
     what = (f"{r['points']} points" if sw.seeds == 1 else
             f"{r['points']} points × {sw.seeds} seeds = {r['runs']} runs")
     typer.echo(f"{what}: {r['skipped']} already done, {r['ran']} ran, "
@@ -378,23 +321,32 @@ def design(
 ):
     """Search designs (Optuna; lumped screen; runs as sweep points): DIR/designs.csv, designs.nc,
     best.toml, report.html (re-run to resume)."""
+    from .design import load_design, run_design
+
     d = load_design(design_file)
     try:
         r = run_design(d, out, workers=workers, scheduler=scheduler)
-    except (KeyboardInterrupt, Interrupted):
+    except (KeyboardInterrupt, Interrupted) as e:
         raise CommandInterrupted(
             f"design search interrupted: the finished evaluations are kept in {out} "
             f"(designs.csv); the same command goes on: sandslug design {design_file} --out "
-            f"{out}") from None
+            f"{out}", e) from None
     typer.echo(f"{r['evaluated']} evaluations ({r['done']} done, {r['failed']} failed), "
                f"{r['screened']} screened out by the lumped model, {r['invalid']} invalid; "
                f"{r['ran']} coupled runs now, {r['reused']} reused")
     b = r["best"]
     if b is not None:
-        vals = " ".join(f"{v.name}={b[v.name]:.5g}" if isinstance(b[v.name], float)
-                        else f"{v.name}={b[v.name]}" for v in d.variables)
-        objs = " ".join(f"{k}={b[k]:.5g}" for k in d.objectives)
+        from .design.outputs import best_flags, unit_of
+
+        def shown(k):  # value and unit
+            x = b[k]
+            return (f"{k}={x:.5g}" if isinstance(x, float) else f"{k}={x}") + (
+                f" {unit_of(k)}" if unit_of(k) else "")
+        vals = ", ".join(shown(v.name) for v in d.variables)
+        objs = ", ".join(shown(k) for k in d.objectives)
         typer.echo(f"best: trial {b['trial']}: {vals} -> {objs} (regime {b.get('regime')})")
+        for line in best_flags(d, r["rows"], b):
+            typer.echo(f"  {line}")
         typer.echo(f"wrote {out / 'designs.csv'}, {out / 'best.toml'}, {out / 'report.html'}")
     else:
         typer.echo(f"no feasible design finished; wrote {out / 'designs.csv'}, "
@@ -414,6 +366,8 @@ def compare(
     DIR/compare.png (p_t, I_t, ε_c against t)."""
     from rich.console import Console
     from rich.table import Table
+
+    from .design.compare import compare as compare_runs, table_lines
 
     rows, files = compare_runs(list(dirs), out)
     head, cells = table_lines(rows)
@@ -449,7 +403,12 @@ def reproduce(
     if workers < 0:
         raise SandslugError(f"--workers {workers} must be >= 0", "workers")
     if seeds is not None:
+        from .seeds import check_seeds
+
         check_seeds(seeds, "--seeds")
+    from .studies.reproduction import parse_figs
+
+    parse_figs(list(figs or ["all"]))  # an unknown figure is refused before a folder is made
     out.mkdir(parents=True, exist_ok=True)
     files = _reproduce(list(figs or ["all"]), out, quick=quick, workers=workers,
                        scheduler=scheduler, seeds=seeds)
@@ -461,12 +420,17 @@ def resume(run_dir: Path = typer.Argument(..., metavar="DIR",
                                            help="A run folder with checkpoints.")):
     """Continue an interrupted run from DIR/checkpoints/ to the same result."""
     from .driver import CHECKPOINT, resume_state
+    from .pipeline import simulate_to
     from .spec import spec_from_dict
 
     ck = run_dir / "checkpoints" / CHECKPOINT
     spec_path = run_dir / "spec.json"
     if not spec_path.exists():
         raise SandslugError(f"{str(run_dir)!r} is not a sandslug run folder (no spec.json)", "DIR")
+    summ = run_dir / "summary.json"
+    if summ.exists() and json.loads(summ.read_text()).get("status") is None:
+        raise SandslugError(f"{str(run_dir)!r} is already complete (its summary.json is the "
+                            "finished run's): nothing to resume", "DIR")
     if not ck.exists():
         raise SandslugError(f"{str(run_dir)!r} has no checkpoint ({ck}); run simulate with "
                             "--checkpoint-every STEPS to make one", "DIR")
@@ -485,6 +449,8 @@ def materials(as_json: bool = typer.Option(False, "--json", help="Print a JSON l
 
     Use one in a spec as ``target.core_material = "NAME"`` (any of its values may be overridden).
     """
+    from .library import cores
+
     rows = cores.as_json_list()
     if as_json:
         typer.echo(json.dumps(rows, indent=1))
@@ -493,12 +459,15 @@ def materials(as_json: bool = typer.Option(False, "--json", help="Print a JSON l
     from rich.table import Table
 
     t = Table(title="core materials (quasi-static data; SI)")
-    for c in ("name", "family", "ρ_c kg/m³", "σ_c MPa", "E_c MPa", "ε_D"):
-        t.add_column(c, justify="left" if c in ("name", "family") else "right")
+    for c in ("name", "family", "ρ_c kg/m³", "σ_c MPa", "E_c MPa", "ε_D"):  # names never cut:
+        t.add_column(c, justify="left" if c in ("name", "family") else "right",  # they are typed
+                     no_wrap=c in ("name", "family"))
     for r in rows:
         t.add_row(r["name"], r.get("family", ""), f"{r['density']:g}", f"{r['strength'] / 1e6:.3g}",
                   f"{r['modulus'] / 1e6:.4g}", f"{r['eps_D']:.2f}")
-    Console().print(t)
+    con = Console()
+    con.width = max(con.width, 100)  # a narrow (or no) terminal: wider lines, never cut names
+    con.print(t)
 
 
 @app.command(short_help="The built-in tour: regime maps, Fig. 6 and coupled runs.")
@@ -520,25 +489,34 @@ def demo(
 
 
 class CommandInterrupted(Exception):
-    """A command other than simulate stopped by Ctrl-C/SIGTERM: its one-line message, exit 130."""
+    """A command other than simulate stopped by Ctrl-C/SIGTERM: its one-line message, exit 130
+    (SIGINT) or 143 (SIGTERM), from the interruption ``cause``."""
 
-    exit_code = 130
-
-
-def interrupted_message(e: Interrupted) -> str:
-    """One line: where the run stopped, what was kept and the command that goes on."""
-    d = e.run_dir
-    if d is None:
-        return str(e)
-    if e.path is not None:
-        return f"{e}; checkpoint in {e.path}; continue with: sandslug resume {d}"
-    return (f"{e}; the partial history is in {d} (summary.json says status = interrupted); "
-            f"there is no checkpoint to resume from: run again with --overwrite, and with "
-            f"--checkpoint-every STEPS to be able to resume")
+    def __init__(self, message: str, cause: BaseException | None = None):
+        super().__init__(message)
+        self.exit_code = _exit_code_of(cause)
 
 
-def _sigterm_as_interrupt(signum, frame):
+def _exit_code_of(e: BaseException | None) -> int:
+    """130 for Ctrl-C, 143 for SIGTERM (also where click wrapped it in an Abort)."""
+    while e is not None:
+        if isinstance(e, (Terminated, Interrupted, CommandInterrupted)) and e.exit_code:
+            return e.exit_code
+        e = e.__cause__ or e.__context__
+    return _SIGNALLED["code"]
+
+
+_SIGNALLED = {"code": 130}  # typer turns a KeyboardInterrupt into Exit(130): which signal it was
+
+
+def _sigint(signum, frame):
+    _SIGNALLED["code"] = 130
     raise KeyboardInterrupt
+
+
+def _sigterm(signum, frame):
+    _SIGNALLED["code"] = 143
+    raise Terminated
 
 
 def _one_line_warning(message, category, filename, lineno, file=None, line=None):
@@ -552,8 +530,11 @@ def main(argv: Optional[list] = None) -> None:
 
     warnings.showwarning = _one_line_warning
 
-    # outside the time loop (which checkpoints first) SIGTERM ends the command like Ctrl-C
-    signal.signal(signal.SIGTERM, _sigterm_as_interrupt)
+    # in every phase outside the time loop (which checkpoints first: sandslug.driver) SIGINT
+    # and SIGTERM end the command, even where SIGINT came in ignored (a background job of a
+    # script); the heavy imports happen after this, inside the commands
+    signal.signal(signal.SIGINT, _sigint)
+    signal.signal(signal.SIGTERM, _sigterm)
     try:
         rv = app(args=argv, prog_name="sandslug", standalone_mode=False)
     except SandslugError as e:
@@ -575,11 +556,13 @@ def main(argv: Optional[list] = None) -> None:
     except Interrupted as e:
         print(f"error: {interrupted_message(e)}", file=sys.stderr)
         sys.exit(e.exit_code)
-    except (*_ABORT, KeyboardInterrupt):
-        print("error: interrupted", file=sys.stderr)
-        sys.exit(130)
+    except (*_ABORT, KeyboardInterrupt) as e:
+        code = _exit_code_of(e)
+        print("error: interrupted" + (" (SIGTERM)" if code == 143 else ""), file=sys.stderr)
+        sys.exit(code)
     if rv == 130:  # typer turns a KeyboardInterrupt (or our SIGTERM) into Exit(130)
-        print("error: interrupted", file=sys.stderr)
+        rv = _SIGNALLED["code"]
+        print("error: interrupted" + (" (SIGTERM)" if rv == 143 else ""), file=sys.stderr)
     sys.exit(rv if isinstance(rv, int) else 0)
 
 

@@ -22,7 +22,7 @@ from typing import Protocol
 
 import numpy as np
 
-from .errors import BlowUpError
+from .errors import BlowUpError, Interrupted  # noqa: F401  (Interrupted: re-exported)
 from .io import atomic_path
 from .result import Frame, Progress, SimResult
 
@@ -51,23 +51,12 @@ class Stepper(Protocol):
     def info(self) -> dict: ...
 
 
-class Interrupted(Exception):
-    """A run stopped by SIGINT/SIGTERM after writing its checkpoint."""
-
-    exit_code = 130
-
-    def __init__(self, t: float, n_steps: int, path: Path | None):
-        super().__init__(f"interrupted at t = {t:.6g} s (step {n_steps})")
-        self.t = t
-        self.n_steps = n_steps
-        self.path = path  # the checkpoint written, or None
-        self.history: dict = {}  # the samples taken so far (the pipeline keeps them)
-        self.run_dir: Path | None = None  # set by the pipeline
-
-
 @contextmanager
-def _signals():
-    """Turn SIGTERM (and SIGINT) into a flag checked between chunks."""
+def signal_flag():
+    """Turn SIGINT and SIGTERM into a flag (``flag["sig"]``: the signal's number, or None) that
+    the loop checks between its steps, instead of an exception raised wherever Python is (the
+    time loop here, the design search's loop). Not the main thread (a Dask worker): signals
+    are left alone."""
     flag = {"sig": None}
 
     def handler(signum, frame):
@@ -144,7 +133,7 @@ def drive(stepper: Stepper, t_end: float, sample_dt: float, progress: Progress =
     while frames_done < len(frame_times) and frame_times[frames_done] <= stepper.t + eps_t:
         take_frame()
     stopped_early = False
-    with _signals() as flag:
+    with signal_flag() as flag:
         while k_sample <= n_samples:
             t_next = min(k_sample * sample_dt, t_end)
             if frames_done < len(frame_times):
@@ -178,7 +167,7 @@ def drive(stepper: Stepper, t_end: float, sample_dt: float, progress: Progress =
             if flag["sig"] is not None:
                 if ckpt is not None:
                     write_checkpoint(ckpt, stepper, hist, frames_done)
-                err = Interrupted(stepper.t, stepper.n_steps, ckpt)
+                err = Interrupted(stepper.t, stepper.n_steps, ckpt, flag["sig"])
                 err.history = hist
                 raise err
     if progress is not None:  # done (also when it stopped early); never backwards
