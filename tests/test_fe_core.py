@@ -288,7 +288,7 @@ def test_p_t_max_is_flagged_only_where_the_face_filters_the_load_for_over_a_fift
     2–7 % with the rows): only the second get the warning, and a design's answer stays final
     with it."""
     from sandslug.design.evaluate import final_but_for_end
-    from sandslug.scenarios.targets.plate import FILTER_RATIO_WARN, PT_MAX_WARNING
+    from sandslug.scenarios.targets.plate import FILTER_RATIO_WARN, PT_MAX_CODE, PT_MAX_WARNING
 
     def ratio_closed_form(sp):
         t, s = sp.target, sp.sand
@@ -312,5 +312,6 @@ def test_p_t_max_is_flagged_only_where_the_face_filters_the_load_for_over_a_fift
         assert 0.44 < r < 3.5, (core, r)
         (w,) = [w for w in sp.target.checks(sp.sand) if PT_MAX_WARNING in w]
         assert f"{r:.2g} tau" in w
-        assert final_but_for_end({"complete": False, "warnings": [w]})
+        assert w.code == PT_MAX_CODE
+        assert final_but_for_end({"complete": False, "warnings": [w], "warning_codes": [w.code]})
     assert 0.095 < FILTER_RATIO_WARN < 0.44
