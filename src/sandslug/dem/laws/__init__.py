@@ -1,5 +1,12 @@
 """Contact laws: the seam through which every DEM kernel computes a contact's forces and energy.
 
+The sphere kernels (:mod:`sandslug.dem.contact3d`) go through the contact record instead:
+geometry makes one record per touching pair (normal n, overlap δ, relative velocity, r_eff,
+m_eff, the pair's spring), and three functions turn a record into force and new history:
+``record_normal(law, m_eff, r_eff, delta, ddelta)``, ``record_tangential(law, mu, r_eff, delta,
+fn, dt, s, n, vt)`` (s, n, vt 3-tuples; returns (F_s, s')) and ``record_energy(law, r_eff,
+delta, s2)``. A law registers the disc set, the record set, or both (:mod:`.hertz`: spheres only).
+
 The kernels (disc–disc and disc–wall in :mod:`sandslug.dem.contact`, disc–structure in
 :mod:`sandslug.coupling`) never write a force law themselves; they call the four generic functions
 below with the law's parameters ``law`` (a NamedTuple of floats) as first argument:
@@ -40,10 +47,12 @@ plus one entry in :data:`LAWS` and, in ``sandslug.scenarios.sand``, the spec fie
 
 from __future__ import annotations
 
-from . import hooke
-from .base import normal_energy, normal_force, register, tangential_energy, tangential_force
+from . import hertz, hooke
+from .base import (normal_energy, normal_force, record_energy, record_normal, record_tangential,
+                   register, tangential_energy, tangential_force)
 
-LAWS = {"hooke": hooke}  # name -> law module (its ContactModel, kernel parameters, closed forms)
+# name -> law module (its model, kernel parameters, closed forms); `sand.contact_law` picks one
+LAWS = {"hooke": hooke, "hertz_mindlin": hertz}
 
 __all__ = ["normal_force", "tangential_force", "normal_energy", "tangential_energy", "register",
-           "LAWS", "hooke"]
+           "record_normal", "record_tangential", "record_energy", "LAWS", "hooke", "hertz"]

@@ -26,6 +26,7 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple, Optional
 
+from .base import normal_force as generic_normal_force
 from .base import register
 
 
@@ -66,6 +67,44 @@ def stiffness_from_collision_time(te: float, e: float, m_eff: float) -> float:
 def default_stiffness(diameter: float) -> float:
     """K_n per metre of disc depth for discs of this diameter (docs/paper-notes.md C12)."""
     return 7.3e6 * 1.5 * 1.0 / diameter
+
+
+def sphere_stiffness(kn_disc: float, diameter: float) -> float:
+    """K_n (N/m) of spheres with the collision time t_e of discs of K_n = ``kn_disc`` (N/m per
+    metre of depth) and the same diameter: K_n,3D = K_n,2D (πD³/6)/(πD²/4), the ratio of the
+    masses, so that K_n/m_p and hence t_e (Eq. 3.4) are the same. For the default of
+    :func:`default_stiffness` it is the paper's 7300 kN/m."""
+    return kn_disc * (math.pi * diameter**3 / 6.0) / (math.pi * diameter**2 / 4.0)
+
+
+def stiffness(diameter: float, density: float, restitution: float, dimension: int = 2,
+              kn: Optional[float] = None, t_e: Optional[float] = None) -> float:
+    """K_n of a spec (the one rule, docs/paper-notes.md C12): ``kn`` as given, or from the
+    collision time ``t_e`` of a particle–particle contact (Eq. 3.4 inverted for m_eff = m_p/2),
+    or the default for this diameter (per metre of depth for discs, N/m for spheres)."""
+    if kn is not None:
+        return kn
+    if t_e is not None:
+        return stiffness_from_collision_time(
+            t_e, restitution, particle_mass(diameter, density, dimension) / 2.0)
+    k2 = default_stiffness(diameter)
+    return k2 if dimension == 2 else sphere_stiffness(k2, diameter)
+
+
+def particle_mass(diameter: float, density: float, dimension: int = 2) -> float:
+    """m_p: ρ_s π D²/4 per metre of depth (discs), ρ_s π D³/6 (spheres)."""
+    if dimension == 2:
+        return density * math.pi * diameter**2 / 4.0
+    return density * math.pi * diameter**3 / 6.0
+
+
+def lammps_coefficients(kn: float, e: float, ks_over_kn: float, m_p: float) -> dict:
+    """The gran/hooke/history numbers of this law for particles of mass m_p: K_n, K_t, and
+    γ_n of LAMMPS's F_n = K_n δ − m_eff γ_n v_n for the pair (m_eff = m_p/2) and for a wall
+    (m_eff = m_p: γ_n/√2, the same e; docs/paper-notes.md C8)."""
+    beta = damping_factor(e)
+    return dict(kn=kn, kt=ks_over_kn * kn, gamma_n_pair=beta * math.sqrt(kn / (m_p / 2.0)),
+                gamma_n_wall=beta * math.sqrt(kn / m_p))
 
 
 # ---------------------------------------------------------------------------------- the law
@@ -119,6 +158,14 @@ class ContactModel:
         return HookeParams(float(self.kn), float(self.ks), float(self.beta), float(self.friction),
                            float(self.wall_friction), float(self.mu_lateral))
 
+    def wall_params(self) -> HookeParams:
+        """The law against a rigid plane (the same: a Hooke contact has no material modulus)."""
+        return self.params()
+
+    def collision_time(self, m_eff: float, r_eff: float = 0.0, v: float = 0.0) -> float:
+        """t_e of a binary contact (Eq. 3.4: independent of the radius and the speed)."""
+        return self.t_e(m_eff)
+
 
 # ---------------------------------------------------------------------------------- kernels
 # plain Python, compiled into each kernel that calls the generic functions of .base
@@ -150,5 +197,46 @@ def tangential_energy(law, a, b):
     return 0.5 * law.ks * a * b
 
 
+def record_normal(law, m_eff, r_eff, delta, ddelta):
+    """Eq. (3.1) for a contact record: dimension-free, the same code as the discs'."""
+    return generic_normal_force(law, m_eff, delta, ddelta)
+
+
+def record_tangential(law, mu, r_eff, delta, fn, dt, s, n, vt):
+    """The tangential spring as a vector, as LAMMPS gran/hooke/history: s += v_t dt, then s is
+    turned into the tangent plane (s −= (s·n) n), F_s = −K_s s capped at μ|F_n| (on slip s is
+    rescaled so that F_s = −K_s s holds). Returns (F_s,1, F_s,2, F_s,3, s_1, s_2, s_3): flat, as numba's
+    parallel array analysis wants."""
+    s0 = s[0] + vt[0] * dt
+    s1 = s[1] + vt[1] * dt
+    s2 = s[2] + vt[2] * dt
+    sn = s0 * n[0] + s1 * n[1] + s2 * n[2]
+    s0 -= sn * n[0]
+    s1 -= sn * n[1]
+    s2 -= sn * n[2]
+    ks = law.ks
+    f0 = -ks * s0
+    f1 = -ks * s1
+    f2 = -ks * s2
+    fs = math.sqrt(f0 * f0 + f1 * f1 + f2 * f2)
+    cap = mu * abs(fn)
+    if fs > cap:
+        a = cap / fs
+        f0 *= a
+        f1 *= a
+        f2 *= a
+        s0 *= a
+        s1 *= a
+        s2 *= a
+    return f0, f1, f2, s0, s1, s2
+
+
+def record_energy(law, r_eff, delta, s2):
+    """(½ K_n δ², ½ K_s |s|²)."""
+    return 0.5 * law.kn * delta * delta, 0.5 * law.ks * s2
+
+
 register(HookeParams, normal_force=normal_force, tangential_force=tangential_force,
-         normal_energy=normal_energy, tangential_energy=tangential_energy)
+         normal_energy=normal_energy, tangential_energy=tangential_energy,
+         record_normal=record_normal, record_tangential=record_tangential,
+         record_energy=record_energy)
