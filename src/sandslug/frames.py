@@ -29,7 +29,7 @@ def _write_vtu(path: Path, points: np.ndarray, cells, point_data: dict, cell_dat
     import meshio
 
     pts = np.zeros((len(points), 3))
-    pts[:, :2] = points
+    pts[:, :points.shape[1]] = points  # 2D (x_1, x_2) or 3D
     mesh = meshio.Mesh(pts, cells, point_data=point_data, cell_data=cell_data)
     with atomic_path(path, suffix=".vtu") as tmp:
         meshio.write(tmp, mesh, file_format="vtu")
@@ -89,7 +89,7 @@ class FrameWriter:
         if fr.disc_x is not None and len(fr.disc_x):
             name = f"discs_{k:04d}.vtu"
             vel = np.zeros((len(fr.disc_x), 3))
-            vel[:, :2] = fr.disc_v
+            vel[:, :fr.disc_v.shape[1]] = fr.disc_v
             _write_vtu(self.dir / name, fr.disc_x, [("vertex", np.arange(len(fr.disc_x))[:, None])],
                        {"radius": np.asarray(fr.disc_r, float), "velocity": vel}, {})
             self.discs.append((fr.t, name))
@@ -156,8 +156,9 @@ def snapshot_png(fr: Frame, path: Path, time_unit: float, field: str | None = No
             ax.triplot(fr.nodes[:, 0] * 1e3, fr.nodes[:, 1] * 1e3, tri, lw=0.1, color="0.5")
     if fr.disc_x is not None and len(fr.disc_x):
         d = 2e3 * np.asarray(fr.disc_r, float)
-        speed = np.hypot(fr.disc_v[:, 0], fr.disc_v[:, 1])
-        ec = EllipseCollection(d, d, np.zeros_like(d), units="xy", offsets=fr.disc_x * 1e3,
+        speed = np.linalg.norm(fr.disc_v, axis=1)
+        xy = fr.disc_x[:, [0, 2]] if fr.disc_x.shape[1] == 3 else fr.disc_x  # 3D: side view
+        ec = EllipseCollection(d, d, np.zeros_like(d), units="xy", offsets=xy * 1e3,
                                offset_transform=ax.transData, array=speed, cmap="magma_r")
         ax.add_collection(ec)
         bars.append((ec, r"disc speed $|v|$ (m/s)"))

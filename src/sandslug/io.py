@@ -95,10 +95,12 @@ def write_history_csv(path: str | Path, columns: Mapping[str, np.ndarray],
 
 def write_history_nc(path: str | Path, columns: Mapping[str, np.ndarray], attrs: Mapping,
                      units: Mapping[str, str] | None = None,
-                     long_names: Mapping[str, str] | None = None) -> None:
+                     long_names: Mapping[str, str] | None = None,
+                     fields: Mapping[str, dict] | None = None) -> None:
     """The same columns as an xarray Dataset on dimension ``t``, NetCDF4 via h5netcdf; each
     variable (and the coordinate ``t``) with the CF attributes ``units`` and ``long_name`` that
-    ``units`` / ``long_names`` give it (a column neither names gets ``long_name`` = its name)."""
+    ``units`` / ``long_names`` give it (a column neither names gets ``long_name`` = its name).
+    ``fields``: variables of more dimensions (:attr:`sandslug.result.SimResult.fields`)."""
     import xarray as xr
 
     def var_attrs(k: str) -> dict:
@@ -113,7 +115,13 @@ def write_history_nc(path: str | Path, columns: Mapping[str, np.ndarray], attrs:
         if k == "t":
             continue
         data_vars[k] = ("t", np.asarray(v, dtype=float), var_attrs(k))
-    ds = xr.Dataset(data_vars, coords={"t": ("t", t, {"units": "s", **var_attrs("t")})})
+    coords = {"t": ("t", t, {"units": "s", **var_attrs("t")})}
+    for k, f in (fields or {}).items():
+        for c, (vals, u, ln) in f["coords"].items():
+            coords[c] = (c, np.asarray(vals, float), {"units": u, "long_name": ln})
+        data_vars[k] = (tuple(f["dims"]), np.asarray(f["data"], float),
+                        {"units": f["units"], "long_name": f["long_name"]})
+    ds = xr.Dataset(data_vars, coords=coords)
     ds.attrs.update({k: (json.dumps(_jsonable(v)) if not isinstance(v, (str, int, float)) else v)
                      for k, v in attrs.items()})
     write_dataset(path, ds)

@@ -82,6 +82,12 @@ HISTORY_VARS: dict[str, tuple[str, str]] = {
     "n_target_contacts": ("1", "number of disc-target contacts"),
     "n_pair_contacts": ("1", "number of disc-disc contacts"),
     "max_overlap_over_r": ("1", "largest contact overlap over the disc radius"),
+    # 3D rigid targets (spheres): the whole slug (a quarter model's numbers × 4)
+    "F_target": ("N", "total force of the sand on the target"),
+    "I_target": ("N s", "impulse the target received"),
+    "momentum_z": ("N s", "x_3 momentum of the spheres"),
+    "J_target_z": ("N s", "x_3 impulse received by the target"),
+    "J_target_lateral": ("N s", "lateral (friction) impulse received by the target"),
     # beams (docs/outputs.md): mid-span deflections, positive away from the load
     "w_mid": ("m", "mid-span deflection of the back (distal) face, positive away from the load"),
     "w_front": ("m", "mid-span deflection of the front (struck) face, positive away from the load"),
@@ -109,6 +115,8 @@ SUMMARY_UNITS: dict[str, str] = {
     "plastic_dissipation": "J/m^2", "w_ring_frequency": "Hz",
     **dict.fromkeys(("initial_momentum_per_m",), "N s/m"),
     "initial_kinetic_energy_per_m": "J/m",
+    "F_max": "N", "I_target_final": "N s", "footprint_area": "m^2", "target_radius": "m",
+    "I0_spheres": "N s/m^2",
     **dict.fromkeys(("dt", "dt_dem", "dt_fe_stable", "dt_fe_stable_min_seen", "dt_final",
                      "dt_min", "t_e", "t_e_wall", "t_end", "t_detached", "pulse_duration",
                      "wall_time_s", "I_t_period"), "s"),
@@ -125,7 +133,8 @@ DIMENSIONLESS = frozenset({
     "t_bar_end", "stopped_early", "complete", "n_particles", "n_elements", "n_nodes", "n_steps",
     "n_rebuilds", "sample_every", "momentum_balance_error", "energy_balance_error",
     "rho_bar_achieved", "max_overlap_over_D", "effective_restitution_default_dt",
-    "effective_restitution_range", "effective_restitution_wall_default_dt"})
+    "effective_restitution_range", "effective_restitution_wall_default_dt", "dimension",
+    "eps_s", "rho_c", "n_particles_full_slug", "packing_sweeps", "threads"})
 # long names of the summary keys a sweep's results.nc holds (sandslug.sweep)
 SUMMARY_LONG_NAMES = {
     "I_t_max_over_I0": "maximum transmitted momentum I_t^max/I_0",
@@ -271,7 +280,8 @@ def write_run(out: str | Path, spec: Spec, result: SimResult, wall_time_s: float
                         attrs={"spec": spec.model_dump(exclude_none=True), "p0": p0, "I0": I0,
                                "time_unit": tu, "source": "sandslug", "title": spec.name,
                                **CF_GLOBAL},
-                        units=UNITS, long_names={k: n for k, (_, n) in HISTORY_VARS.items()})
+                        units=UNITS, long_names={k: n for k, (_, n) in HISTORY_VARS.items()},
+                        fields=result.fields)
     summary = diagnostics.summarise(result, p0, I0, tu, eps_D)
     summary["wall_time_s"] = float(wall_time_s)
     summary["name"] = spec.name
@@ -285,4 +295,7 @@ def write_run(out: str | Path, spec: Spec, result: SimResult, wall_time_s: float
     else:
         plots.run_figure(h, out / "history.png", title=title, lumped=lumped,
                          eps_s=spec.sand.eps_s)
+    if "p_footprint" in result.fields:  # 3D: the pressure footprint p(r, t)
+        plots.footprint_figure(h["t_bar"], result.fields["p_footprint"], p0,
+                               out / "footprint.png", title)
     return summary

@@ -97,3 +97,26 @@ def beam_figure(h: dict, path: str | Path, title: str = "", impulse: bool = Fals
                 label="core crush at mid-span")
         _panel(ax, "crush (mm)")
     _finish(fig, axes, path, title, r"$t$ (ms)")
+
+
+def footprint_figure(t_bar, field: dict, p0: float, path: str | Path, title: str = ""):
+    """The pressure footprint p(r, t)/p_0 of a 3D run: a map over (t̄, r) and its radial
+    profiles at a few times."""
+    p = np.asarray(field["data"], float) / p0
+    r = np.asarray(field["coords"]["r"][0], float) * 1e3
+    t = np.asarray(t_bar, float)
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4), layout="constrained")
+    im = a1.pcolormesh(t, r, p.T, shading="nearest", cmap="magma")
+    fig.colorbar(im, ax=a1, label=r"$p(r,t)/p_0$")
+    a1.set_xlabel(r"$\bar t = t v_0/H$")
+    a1.set_ylabel("r (mm)")
+    for tb in (0.1, 0.3, 0.5, 0.7):
+        k = int(np.searchsorted(t, tb))
+        if k < len(t):
+            a2.plot(r, p[k], label=rf"$\bar t$ = {t[k]:.2f}")
+    a2.set_xlabel("r (mm)")
+    a2.set_ylabel(r"$p/p_0$")
+    a2.legend(fontsize=8)
+    fig.suptitle(title or "pressure footprint")
+    savefig(fig, path)
+    plt.close(fig)

@@ -62,3 +62,6 @@ class SimResult:
     info: dict
     frames: list[Frame] = field(default_factory=list)
     stopped_early: bool = False
+    # variables of more than one dimension for history.nc: name -> dict(dims=("t", "r"),
+    # coords={"r": (values, units, long_name)}, data, units, long_name) (3D: the footprint)
+    fields: dict = field(default_factory=dict)

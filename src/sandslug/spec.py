@@ -31,6 +31,8 @@ from typing import Any, ClassVar, Literal, Optional
 from pydantic import ValidationError, field_validator, model_validator
 
 from . import params as P
+from .dem.laws import LAWS
+from .dem.laws import hooke as _hooke
 from .dem.laws.hooke import (collision_time, damping_from_restitution,  # noqa: F401
                              default_stiffness, stiffness_from_collision_time)
 from .errors import SpecError
@@ -47,6 +49,9 @@ PRESET_NAMES = (tuple(n for n in _PRESET_ORDER if n in _PRESET_FILES)
                 + tuple(n for n in _PRESET_FILES if n not in _PRESET_ORDER))
 ATTACHMENTS = ("attached", "unattached")
 DEFAULT_SAMPLES = 2000  # history samples of a run that gives no run.sample_every
+# ρ̄_c of spheres: the density the 3D slugs compact to behind the front on a rigid face
+# (measured, docs/validation_dem3d.md); the 3D default of sand.rho_max
+RHO_C_3D = 0.60
 
 
 class SandSpec(_Section):
@@ -77,6 +82,45 @@ class SandSpec(_Section):
     # the gap between its front and the beam at t = 0 (m); None: centred, touching
     offset: Optional[float] = None
     standoff: Optional[float] = None
+    # --- 3D (docs/howto/specs.md): spheres instead of discs -----------------------------
+    dimension: Literal[2, 3] = 2
+    # the 3D slug: a cylinder (`width` its diameter) or a box `width` × `depth`, periodic
+    # laterally; `symmetry` the model ("auto": a quarter of a cylinder, the whole box)
+    shape: Literal["cylinder", "box"] = "cylinder"
+    depth: Optional[float] = None  # the box's x_2 size, m; None: `width`
+    symmetry: Literal["auto", "full", "half", "quarter"] = "auto"
+    diameter_spread: float = 0.0  # 3D: diameters uniform in D (1 ± spread); 0: monodisperse
+    # the contact law (sandslug.dem.laws.LAWS); Hertz-Mindlin needs the grains' elasticity
+    contact_law: str = "hooke"
+    youngs_modulus: float = 70e9  # E of the grains, Pa (hertz_mindlin)
+    poisson_ratio: float = 0.25  # ν of the grains (hertz_mindlin)
+
+    @field_validator("contact_law")
+    @classmethod
+    def _law(cls, v):
+        if v not in LAWS:
+            raise ValueError(f"must be one of {', '.join(LAWS)}, got {v!r}")
+        return v
+
+    @field_validator("depth", "youngs_modulus")
+    @classmethod
+    def _pos3(cls, v):
+        return positive(v)
+
+    @field_validator("diameter_spread")
+    @classmethod
+    def _spread(cls, v):
+        if not 0.0 <= v < 1.0:
+            raise ValueError(f"must lie in [0, 1), got {v!r}")
+        return v
+
+    @model_validator(mode="before")
+    @classmethod
+    def _rho_c_3d(cls, data):
+        """Spheres compact to ρ̄_c = RHO_C_3D, not the discs' 0.9: the 3D default of rho_max."""
+        if isinstance(data, dict) and data.get("dimension") == 3 and "rho_max" not in data:
+            data = {**data, "rho_max": RHO_C_3D}
+        return data
 
     @field_validator("height", "width", "diameter", "density", "velocity", "stiffness",
                      "collision_time", "stiffness_ratio")
@@ -117,6 +161,14 @@ class SandSpec(_Section):
             )
         if self.stiffness is not None and self.collision_time is not None:
             raise ValueError("give either stiffness or collision_time, not both")
+        if self.dimension == 2 and self.contact_law != "hooke":
+            raise ValueError(LAWS[self.contact_law].REFUSE_2D)
+        if self.dimension == 2 and self.diameter_spread != 0.0:
+            raise ValueError("diameter_spread is a 3D option (sand.dimension = 3); discs are "
+                             "monodisperse")
+        if self.dimension == 3 and self.shape == "box" and self.symmetry not in ("auto", "full"):
+            raise ValueError(f"symmetry = {self.symmetry!r}: a periodic box slug is whole "
+                             "(auto or full)")
         return self
 
     # --- derived values -------------------------------------------------------------------
@@ -127,8 +179,15 @@ class SandSpec(_Section):
 
     @property
     def particle_mass(self) -> float:
-        """m_p of a disc of unit depth."""
-        return self.density * math.pi * self.diameter**2 / 4.0
+        """m_p of a disc of unit depth (2D) or of a sphere (3D)."""
+        return _hooke.particle_mass(self.diameter, self.density, self.dimension)
+
+    @property
+    def model_symmetry(self) -> str:
+        """The model actually run: full, half or quarter ("auto": a quarter of a cylinder)."""
+        if self.dimension == 2 or self.shape == "box":
+            return "full"
+        return "quarter" if self.symmetry == "auto" else self.symmetry
 
     @property
     def I0(self) -> float:
@@ -155,13 +214,8 @@ class SandSpec(_Section):
         """K_n per metre of disc depth: ``stiffness``, or from ``collision_time`` (Eq. 3.4
         inverted), or the default of the contact law for this diameter
         (:func:`sandslug.dem.laws.hooke.default_stiffness`, docs/paper-notes.md C12)."""
-        if self.stiffness is not None:
-            return self.stiffness
-        if self.collision_time is not None:
-            return stiffness_from_collision_time(
-                self.collision_time, self.restitution, self.particle_mass / 2.0
-            )
-        return default_stiffness(self.diameter)
+        return _hooke.stiffness(self.diameter, self.density, self.restitution, self.dimension,
+                                self.stiffness, self.collision_time)
 
 
 class TargetSpec:
@@ -200,6 +254,14 @@ class RunSpec(_Section):
     sample_every: Optional[int] = None  # steps between history samples; None: ~2000 samples
     frames: int = 0
     checkpoint_every: Optional[int] = None
+    threads: Optional[int] = None  # numba threads inside a run; None: all cores
+
+    @field_validator("threads")
+    @classmethod
+    def _threads(cls, v):
+        if v is not None and v < 1:
+            raise ValueError(f"must be an integer >= 1, got {v!r}")
+        return v
 
     @field_validator("t_end_bar", "t_end", "dt", "dt_fraction", "fe_safety")
     @classmethod

@@ -26,7 +26,7 @@ from .arrays3d import Box3
 from .neighbours3d import make_grid
 
 CYLINDER, BOX = 0, 1
-RELAX_TOL = 1e-6  # the largest overlap left, over the smaller radius
+RELAX_TOL = 1e-3  # the largest overlap left, over the smaller radius (see the docstring)
 MAX_SWEEPS = 5000
 RHO_LIMIT = 0.55  # above this the relaxation crawls (random close packing 0.64)
 

@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 
-from ..errors import BlowUpError
+from ..errors import BlowUpError, SpecError
 from ..result import Frame, Progress, SimResult
 from ..spec import Spec, with_overrides
 from ..dem.arrays import LEFT, RIGHT, TARGET
@@ -169,6 +169,13 @@ def run_rigid_target(spec: Spec, progress: Progress = None, frames: int | None =
     """
     from ..driver import run_spec_stepper
 
+    if spec.sand.dimension == 3:  # spheres: the 3D sibling
+        from .rigid3d import run_rigid3d
+
+        return run_rigid3d(spec, progress, frames, out, frame_sink, resume)
+    if getattr(spec.target, "radius", None) is not None:
+        raise SpecError(f"[target].kind = {spec.target.kind!r} is a 3D target: give "
+                        "sand.dimension = 3", "target.kind")
     wall0 = time.perf_counter()
     sand = spec.sand
     st = RigidStepper(spec)

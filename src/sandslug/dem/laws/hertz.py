@@ -143,6 +143,16 @@ class HertzMindlinModel:
         return float("nan")
 
 
+def model_from(sand) -> HertzMindlinModel:
+    """The law with the numbers of a ``[sand]`` (read by attribute: youngs_modulus,
+    poisson_ratio, restitution, friction, wall_friction, lateral_friction, velocity)."""
+    return HertzMindlinModel(
+        youngs_modulus=sand.youngs_modulus, poisson_ratio=sand.poisson_ratio,
+        restitution=sand.restitution, friction=sand.friction,
+        wall_friction=sand.friction if sand.wall_friction is None else sand.wall_friction,
+        lateral_friction=sand.lateral_friction, v_ref=sand.velocity)
+
+
 # ---------------------------------------------------------------------------------- kernels
 def record_normal(law, m_eff, r_eff, delta, ddelta):
     """Hertz with the Tsuji dashpot: (F_n, dashpot coefficient)."""

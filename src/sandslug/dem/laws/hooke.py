@@ -167,6 +167,21 @@ class ContactModel:
         return self.t_e(m_eff)
 
 
+def model_from(sand) -> ContactModel:
+    """The law with the numbers of a ``[sand]`` (read by attribute: diameter, density,
+    restitution, dimension, stiffness, collision_time, friction, wall_friction, stiffness_ratio,
+    lateral_friction); K_n by :func:`stiffness` (docs/paper-notes.md C12)."""
+    return ContactModel(
+        kn=stiffness(sand.diameter, sand.density, sand.restitution, sand.dimension,
+                     sand.stiffness, sand.collision_time),
+        restitution=sand.restitution,
+        friction=sand.friction,
+        wall_friction=sand.friction if sand.wall_friction is None else sand.wall_friction,
+        stiffness_ratio=sand.stiffness_ratio,
+        lateral_friction=sand.lateral_friction,
+    )
+
+
 # ---------------------------------------------------------------------------------- kernels
 # plain Python, compiled into each kernel that calls the generic functions of .base
 def normal_force(law, m_eff, delta, ddelta):
