@@ -61,16 +61,13 @@ class Pairs3(NamedTuple):
 
 
 class Planes3(NamedTuple):
-    """Rigid planes (row 0: the target): normal (P, 3) unit normal into the sand; offset (P,)
-    the plane n·x = offset; centre (P, 3) a disc's centre on the plane and radius (P,) its radius
-    (inf: an infinite plane; a sphere whose centre projects outside the disc does not touch it);
-    mu (P,) the friction against it."""
+    """Rigid planes (row 0: the target): plane (P, 4) the unit normal n into the sand and the
+    offset c of the plane n·x = c; disc (P, 5) a disc's centre on the plane, its radius (inf:
+    an infinite plane; a sphere whose centre projects outside the disc does not touch it) and
+    the friction μ against it."""
 
-    normal: np.ndarray
-    offset: np.ndarray
-    centre: np.ndarray
-    radius: np.ndarray
-    mu: np.ndarray
+    plane: np.ndarray
+    disc: np.ndarray
 
 
 class Walls3(NamedTuple):

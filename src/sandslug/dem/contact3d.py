@@ -29,7 +29,7 @@ from numba import njit, prange
 from .laws import record_energy, record_normal, record_tangential
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _image(x, v, w, j, img):
     """Position, velocity and spin of sphere j or of its mirror image ``img``."""
     x0, x1, x2 = x[j, 0], x[j, 1], x[j, 2]
@@ -48,7 +48,7 @@ def _image(x, v, w, j, img):
     return x0, x1, x2, v0, v1, v2, w0, w1, w2
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _separation(x, i, xj0, xj1, xj2, box):
     """x_i − x_j, minimum image along periodic axes."""
     d0 = x[i, 0] - xj0
@@ -61,196 +61,192 @@ def _separation(x, i, xj0, xj1, xj2, box):
     return d0, d1, d2
 
 
-@njit(cache=True)
-def _clear(p, k):
-    """A record out of contact: no force, its spring reset."""
-    for a in range(3):
-        p.xi[k, a] = 0.0
-        p.rf[k, a] = 0.0
-        p.rc[k, a] = 0.0
-    p.touch[k] = 0
-
-
-@njit(cache=True)
-def _record(d, p, k, law, box, dt):
-    """Record k: its geometry to the law, the law's answer into p.rf[k], p.rc[k], p.xi[k]."""
-    x = d.x
-    v = d.v
-    w = d.w
-    r = d.r
-    m = d.m
-    i = p.pi[k]
-    j = p.pj[k]
-    xj0, xj1, xj2, vj0, vj1, vj2, wj0, wj1, wj2 = _image(x, v, w, j, p.img[k])
-    d0, d1, d2 = _separation(x, i, xj0, xj1, xj2, box)
-    dist2 = d0 * d0 + d1 * d1 + d2 * d2
-    rs = r[i] + r[j]
-    if dist2 >= rs * rs:
-        _clear(p, k)
-        return
-    dist = math.sqrt(dist2)
-    n0, n1, n2 = d0 / dist, d1 / dist, d2 / dist
-    delta = rs - dist
-    c0 = r[i] * w[i, 0] + r[j] * wj0
-    c1 = r[i] * w[i, 1] + r[j] * wj1
-    c2 = r[i] * w[i, 2] + r[j] * wj2
-    vr0 = v[i, 0] - vj0 - (c1 * n2 - c2 * n1)
-    vr1 = v[i, 1] - vj1 - (c2 * n0 - c0 * n2)
-    vr2 = v[i, 2] - vj2 - (c0 * n1 - c1 * n0)
-    vn = vr0 * n0 + vr1 * n1 + vr2 * n2
-    meff = m[i] * m[j] / (m[i] + m[j])
-    reff = r[i] * r[j] / rs
-    fn, _ = record_normal(law, meff, reff, delta, -vn)
-    fs0, fs1, fs2, s0, s1, s2 = record_tangential(
-        law, law.mu, reff, delta, fn, dt, (p.xi[k, 0], p.xi[k, 1], p.xi[k, 2]), (n0, n1, n2),
-        (vr0 - vn * n0, vr1 - vn * n1, vr2 - vn * n2))
-    p.xi[k, 0] = s0
-    p.xi[k, 1] = s1
-    p.xi[k, 2] = s2
-    p.rf[k, 0] = fn * n0 + fs0
-    p.rf[k, 1] = fn * n1 + fs1
-    p.rf[k, 2] = fn * n2 + fs2
-    p.rc[k, 0] = n1 * fs2 - n2 * fs1
-    p.rc[k, 1] = n2 * fs0 - n0 * fs2
-    p.rc[k, 2] = n0 * fs1 - n1 * fs0
-    p.touch[k] = 1
-
-
 @njit(parallel=True, cache=True)
+def _records_par(x, v, w, r, m, pi, pj, img, xi, rf, rc, touch, law, box, dt):
+    """The records' loop on plain arrays (numba's parfors neither write through a NamedTuple's
+    fields nor pass one without reference counting in every iteration)."""
+    for k in prange(pi.shape[0]):
+        i = pi[k]
+        j = pj[k]
+        xj0, xj1, xj2, vj0, vj1, vj2, wj0, wj1, wj2 = _image(x, v, w, j, img[k])
+        d0, d1, d2 = _separation(x, i, xj0, xj1, xj2, box)
+        dist2 = d0 * d0 + d1 * d1 + d2 * d2
+        rs = r[i] + r[j]
+        if dist2 >= rs * rs:
+            for a in range(3):
+                xi[k, a] = 0.0
+                rf[k, a] = 0.0
+                rc[k, a] = 0.0
+            touch[k] = 0
+            continue
+        dist = math.sqrt(dist2)
+        n0 = d0 / dist
+        n1 = d1 / dist
+        n2 = d2 / dist
+        delta = rs - dist
+        c0 = r[i] * w[i, 0] + r[j] * wj0
+        c1 = r[i] * w[i, 1] + r[j] * wj1
+        c2 = r[i] * w[i, 2] + r[j] * wj2
+        vr0 = v[i, 0] - vj0 - (c1 * n2 - c2 * n1)
+        vr1 = v[i, 1] - vj1 - (c2 * n0 - c0 * n2)
+        vr2 = v[i, 2] - vj2 - (c0 * n1 - c1 * n0)
+        vn = vr0 * n0 + vr1 * n1 + vr2 * n2
+        meff = m[i] * m[j] / (m[i] + m[j])
+        reff = r[i] * r[j] / rs
+        fn, cdash = record_normal(law, meff, reff, delta, -vn)
+        fs0, fs1, fs2, s0, s1, s2 = record_tangential(
+            law, law.mu, reff, delta, fn, dt, (xi[k, 0], xi[k, 1], xi[k, 2]), (n0, n1, n2),
+            (vr0 - vn * n0, vr1 - vn * n1, vr2 - vn * n2))
+        xi[k, 0] = s0
+        xi[k, 1] = s1
+        xi[k, 2] = s2
+        rf[k, 0] = fn * n0 + fs0
+        rf[k, 1] = fn * n1 + fs1
+        rf[k, 2] = fn * n2 + fs2
+        rc[k, 0] = n1 * fs2 - n2 * fs1
+        rc[k, 1] = n2 * fs0 - n0 * fs2
+        rc[k, 2] = n0 * fs1 - n1 * fs0
+        touch[k] = 1
+
+
+@njit(cache=True)
 def record_forces(d, p, law, box, dt):
     """Step 1: every record's force and n × F_s into p.rf, p.rc, touch flags into p.touch, the
     springs advanced (reset to zero out of contact). Returns the number of touching records."""
-    for k in prange(p.pi.shape[0]):
-        _record(d, p, k, law, box, dt)
+    _records_par(d.x, d.v, d.w, d.r, d.m, p.pi, p.pj, p.img, p.xi, p.rf, p.rc, p.touch, law,
+                 box, dt)
     return int(p.touch.sum())
 
 
-@njit(cache=True)
-def _plane(d, i, walls, pl, b, law_w, dt):
-    """Sphere i against plane b: updates walls.xiw[i, b]; returns (F (3 numbers), n × F_s
-    (3 numbers), touching), flat."""
-    x, v, w, r, m = d.x, d.v, d.w, d.r, d.m
-    n0, n1, n2 = pl.normal[b, 0], pl.normal[b, 1], pl.normal[b, 2]
-    gap = x[i, 0] * n0 + x[i, 1] * n1 + x[i, 2] * n2 - pl.offset[b]
-    delta = r[i] - gap
-    inside = True
-    if delta > 0.0 and pl.radius[b] < np.inf:
-        q0 = x[i, 0] - pl.centre[b, 0]
-        q1 = x[i, 1] - pl.centre[b, 1]
-        q2 = x[i, 2] - pl.centre[b, 2]
-        qn = q0 * n0 + q1 * n1 + q2 * n2
-        q0 -= qn * n0
-        q1 -= qn * n1
-        q2 -= qn * n2
-        inside = q0 * q0 + q1 * q1 + q2 * q2 <= pl.radius[b] ** 2
-    if delta <= 0.0 or not inside:
-        walls.xiw[i, b, 0] = 0.0
-        walls.xiw[i, b, 1] = 0.0
-        walls.xiw[i, b, 2] = 0.0
-        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False
-    ri = r[i]
-    c0, c1, c2 = ri * w[i, 0], ri * w[i, 1], ri * w[i, 2]
-    vr0 = v[i, 0] - (c1 * n2 - c2 * n1)
-    vr1 = v[i, 1] - (c2 * n0 - c0 * n2)
-    vr2 = v[i, 2] - (c0 * n1 - c1 * n0)
-    vn = vr0 * n0 + vr1 * n1 + vr2 * n2
-    fn, _ = record_normal(law_w, m[i], ri, delta, -vn)
-    fs0, fs1, fs2, s0, s1, s2 = record_tangential(
-        law_w, pl.mu[b], ri, delta, fn, dt,
-        (walls.xiw[i, b, 0], walls.xiw[i, b, 1], walls.xiw[i, b, 2]),
-        (n0, n1, n2), (vr0 - vn * n0, vr1 - vn * n1, vr2 - vn * n2))
-    walls.xiw[i, b, 0] = s0
-    walls.xiw[i, b, 1] = s1
-    walls.xiw[i, b, 2] = s2
-    return (fn * n0 + fs0, fn * n1 + fs1, fn * n2 + fs2, n1 * fs2 - n2 * fs1,
-            n2 * fs0 - n0 * fs2, n0 * fs1 - n1 * fs0, True)
-
-
-@njit(cache=True)
-def _gather_one(d, p, walls, pl, law_w, dt, i):
-    """Sphere i's force and torque: its records where it is i, then where it is j (ascending),
-    then its planes; walls.fb[i] the force of each boundary on it."""
-    npl = pl.offset.shape[0]
-    for b in range(walls.fb.shape[1]):
-        for c in range(3):
-            walls.fb[i, b, c] = 0.0
-    f0 = 0.0
-    f1 = 0.0
-    f2 = 0.0
-    t0 = 0.0
-    t1 = 0.0
-    t2 = 0.0
-    ri = d.r[i]
-    for k in range(p.istart[i], p.istart[i + 1]):
-        if p.touch[k] == 0:
-            continue
-        f0 += p.rf[k, 0]
-        f1 += p.rf[k, 1]
-        f2 += p.rf[k, 2]
-        t0 -= ri * p.rc[k, 0]
-        t1 -= ri * p.rc[k, 1]
-        t2 -= ri * p.rc[k, 2]
-        im = p.img[k]
-        if im != 0:
-            row = npl + im - 1  # arrays3d.mirror_row
+@njit(parallel=True, cache=True)
+def _gather_par(r, f, tq, istart, tstart, trec, img, rf, rc, touch, fb, npl):
+    """Each sphere's records in a fixed order: where it is i, then where it is j (ascending);
+    f, tq set (the planes add theirs after); fb zeroed and its mirror rows filled."""
+    for i in prange(r.shape[0]):
+        for b in range(fb.shape[1]):
             for c in range(3):
-                walls.fb[i, row, c] += p.rf[k, c]
-    for s in range(p.tstart[i], p.tstart[i + 1]):
-        k = p.trec[s]
-        if p.touch[k] == 0:
-            continue
-        f0 -= p.rf[k, 0]
-        f1 -= p.rf[k, 1]
-        f2 -= p.rf[k, 2]
-        t0 -= ri * p.rc[k, 0]
-        t1 -= ri * p.rc[k, 1]
-        t2 -= ri * p.rc[k, 2]
-    walls.ttouch[i] = 0
-    for b in range(npl):
-        g0, g1, g2, c0, c1, c2, hit = _plane(d, i, walls, pl, b, law_w, dt)
-        if hit:
-            f0 += g0
-            f1 += g1
-            f2 += g2
-            t0 -= ri * c0
-            t1 -= ri * c1
-            t2 -= ri * c2
-            walls.fb[i, b, 0] = g0
-            walls.fb[i, b, 1] = g1
-            walls.fb[i, b, 2] = g2
-            if b == 0:
-                walls.ttouch[i] = 1
-    d.f[i, 0] = f0
-    d.f[i, 1] = f1
-    d.f[i, 2] = f2
-    d.tq[i, 0] = t0
-    d.tq[i, 1] = t1
-    d.tq[i, 2] = t2
+                fb[i, b, c] = 0.0
+        f0 = 0.0
+        f1 = 0.0
+        f2 = 0.0
+        t0 = 0.0
+        t1 = 0.0
+        t2 = 0.0
+        ri = r[i]
+        for k in range(istart[i], istart[i + 1]):
+            if touch[k] == 0:
+                continue
+            f0 += rf[k, 0]
+            f1 += rf[k, 1]
+            f2 += rf[k, 2]
+            t0 -= ri * rc[k, 0]
+            t1 -= ri * rc[k, 1]
+            t2 -= ri * rc[k, 2]
+            im = img[k]
+            if im != 0:
+                row = npl + im - 1  # arrays3d.mirror_row
+                for c in range(3):
+                    fb[i, row, c] += rf[k, c]
+        for s in range(tstart[i], tstart[i + 1]):
+            k = trec[s]
+            if touch[k] == 0:
+                continue
+            f0 -= rf[k, 0]
+            f1 -= rf[k, 1]
+            f2 -= rf[k, 2]
+            t0 -= ri * rc[k, 0]
+            t1 -= ri * rc[k, 1]
+            t2 -= ri * rc[k, 2]
+        f[i, 0] = f0
+        f[i, 1] = f1
+        f[i, 2] = f2
+        tq[i, 0] = t0
+        tq[i, 1] = t1
+        tq[i, 2] = t2
 
 
 @njit(parallel=True, cache=True)
+def _planes_par(x, v, w, r, m, f, tq, xiw, fb, ttouch, plane, disc, law_w, dt):
+    """Each sphere against each plane (plane (P, 4): n, offset; disc (P, 5): centre, radius,
+    μ); adds into f, tq, writes fb[i, b] and the target flag."""
+    npl = plane.shape[0]
+    for i in prange(x.shape[0]):
+        ttouch[i] = 0
+        ri = r[i]
+        for b in range(npl):
+            n0 = plane[b, 0]
+            n1 = plane[b, 1]
+            n2 = plane[b, 2]
+            gap = x[i, 0] * n0 + x[i, 1] * n1 + x[i, 2] * n2 - plane[b, 3]
+            delta = ri - gap
+            inside = delta > 0.0
+            if inside and disc[b, 3] < np.inf:
+                q0 = x[i, 0] - disc[b, 0]
+                q1 = x[i, 1] - disc[b, 1]
+                q2 = x[i, 2] - disc[b, 2]
+                qn = q0 * n0 + q1 * n1 + q2 * n2
+                q0 -= qn * n0
+                q1 -= qn * n1
+                q2 -= qn * n2
+                inside = q0 * q0 + q1 * q1 + q2 * q2 <= disc[b, 3] ** 2
+            if not inside:
+                for c in range(3):
+                    xiw[i, b, c] = 0.0
+                continue
+            c0 = ri * w[i, 0]
+            c1 = ri * w[i, 1]
+            c2 = ri * w[i, 2]
+            vr0 = v[i, 0] - (c1 * n2 - c2 * n1)
+            vr1 = v[i, 1] - (c2 * n0 - c0 * n2)
+            vr2 = v[i, 2] - (c0 * n1 - c1 * n0)
+            vn = vr0 * n0 + vr1 * n1 + vr2 * n2
+            fn, cdash = record_normal(law_w, m[i], ri, delta, -vn)
+            fs0, fs1, fs2, s0, s1, s2 = record_tangential(
+                law_w, disc[b, 4], ri, delta, fn, dt, (xiw[i, b, 0], xiw[i, b, 1], xiw[i, b, 2]),
+                (n0, n1, n2), (vr0 - vn * n0, vr1 - vn * n1, vr2 - vn * n2))
+            xiw[i, b, 0] = s0
+            xiw[i, b, 1] = s1
+            xiw[i, b, 2] = s2
+            g0 = fn * n0 + fs0
+            g1 = fn * n1 + fs1
+            g2 = fn * n2 + fs2
+            f[i, 0] += g0
+            f[i, 1] += g1
+            f[i, 2] += g2
+            tq[i, 0] -= ri * (n1 * fs2 - n2 * fs1)
+            tq[i, 1] -= ri * (n2 * fs0 - n0 * fs2)
+            tq[i, 2] -= ri * (n0 * fs1 - n1 * fs0)
+            fb[i, b, 0] = g0
+            fb[i, b, 1] = g1
+            fb[i, b, 2] = g2
+            if b == 0:
+                ttouch[i] = 1
+
+
+@njit(cache=True)
 def gather(d, p, walls, pl, law_w, dt):
-    """Step 2: d.f, d.tq of each sphere from its records and planes in a fixed order
-    (:func:`_gather_one`, parallel over spheres); then walls.fwall, the force on each boundary,
-    summed over the spheres in index order. Returns the number of spheres on the target."""
+    """Step 2: d.f, d.tq of each sphere from its records and then its planes, in a fixed order
+    (parallel over spheres); walls.fb per sphere and boundary; then walls.fwall, the force on
+    each boundary, summed over the spheres in index order. Returns the spheres on the target."""
     n = d.x.shape[0]
-    for i in prange(n):
-        _gather_one(d, p, walls, pl, law_w, dt, i)
-    for b in range(walls.fb.shape[1]):
+    npl = pl.plane.shape[0]
+    _gather_par(d.r, d.f, d.tq, p.istart, p.tstart, p.trec, p.img, p.rf, p.rc, p.touch,
+                walls.fb, npl)
+    _planes_par(d.x, d.v, d.w, d.r, d.m, d.f, d.tq, walls.xiw, walls.fb, walls.ttouch,
+                pl.plane, pl.disc, law_w, dt)
+    fb = walls.fb
+    for b in range(fb.shape[1]):
         s0 = 0.0
         s1 = 0.0
         s2 = 0.0
         for i in range(n):
-            s0 -= walls.fb[i, b, 0]
-            s1 -= walls.fb[i, b, 1]
-            s2 -= walls.fb[i, b, 2]
+            s0 -= fb[i, b, 0]
+            s1 -= fb[i, b, 1]
+            s2 -= fb[i, b, 2]
         walls.fwall[b, 0] = s0
         walls.fwall[b, 1] = s1
         walls.fwall[b, 2] = s2
-    nt = 0
-    for i in range(n):
-        nt += walls.ttouch[i]
-    return nt
+    return int(walls.ttouch.sum())
 
 
 @njit(cache=True)
@@ -273,12 +269,12 @@ def contact_energy3(d, p, walls, pl, law, law_w, box):
             en += wgt * a
             et += wgt * b
     for i in range(x.shape[0]):
-        for b in range(pl.offset.shape[0]):
+        for b in range(pl.plane.shape[0]):
             s2 = walls.xiw[i, b, 0] ** 2 + walls.xiw[i, b, 1] ** 2 + walls.xiw[i, b, 2] ** 2
             if walls.fb[i, b, 0] == 0.0 and walls.fb[i, b, 1] == 0.0 and walls.fb[i, b, 2] == 0.0:
                 continue
-            gap = (x[i, 0] * pl.normal[b, 0] + x[i, 1] * pl.normal[b, 1]
-                   + x[i, 2] * pl.normal[b, 2] - pl.offset[b])
+            gap = (x[i, 0] * pl.plane[b, 0] + x[i, 1] * pl.plane[b, 1]
+                   + x[i, 2] * pl.plane[b, 2] - pl.plane[b, 3])
             delta = r[i] - gap
             if delta > 0.0:
                 a, c = record_energy(law_w, r[i], delta, s2)
@@ -306,9 +302,9 @@ def max_overlap3(d, p, walls, pl, box):
             bi = i
             bj = j
     for i in range(x.shape[0]):
-        for b in range(pl.offset.shape[0]):
-            gap = (x[i, 0] * pl.normal[b, 0] + x[i, 1] * pl.normal[b, 1]
-                   + x[i, 2] * pl.normal[b, 2] - pl.offset[b])
+        for b in range(pl.plane.shape[0]):
+            gap = (x[i, 0] * pl.plane[b, 0] + x[i, 1] * pl.plane[b, 1]
+                   + x[i, 2] * pl.plane[b, 2] - pl.plane[b, 3])
             if walls.ttouch[i] == 0 and b == 0:
                 continue
             q = (r[i] - gap) / r[i]

@@ -143,9 +143,11 @@ def make_grid(x, r, box):
 
 
 @njit(cache=True)
-def _candidates(i, img, x, r, box, g, rmax, out_key, k0, write):
+def _candidates(i, img, x, r, box, start, order, gi, gf, rmax, out_key, k0, write):
     """The records (j, img) of sphere i for one image kind: their number, and with ``write``
-    their keys 4 j + img into out_key[k0:]."""
+    their keys 4 j + img into out_key[k0:]. The grid as plain arrays (no allocation, no
+    NamedTuple of arrays: this runs once per sphere and image in a parallel loop): gi = n (3),
+    noff (3), per (3), offs (9); gf = cs (3), lo (3)."""
     q0 = x[i, 0]
     q1 = x[i, 1]
     q2 = x[i, 2]
@@ -158,32 +160,34 @@ def _candidates(i, img, x, r, box, g, rmax, out_key, k0, write):
         if q1 > cut:
             return 0
         q1 = -q1
-    c = np.empty(3, np.int64)
-    qs = (q0, q1, q2)
-    for a in range(3):
-        cc = int((qs[a] - g.lo[a]) / g.cs[a])
-        c[a] = min(max(cc, 0), g.n[a] - 1)
+    nx = gi[0]
+    ny = gi[1]
+    nz = gi[2]
+    c0 = min(max(int((q0 - gf[3]) / gf[0]), 0), nx - 1)
+    c1 = min(max(int((q1 - gf[4]) / gf[1]), 0), ny - 1)
+    c2 = min(max(int((q2 - gf[5]) / gf[2]), 0), nz - 1)
+    perx = gi[6] != 0
+    pery = gi[7] != 0
     nb = 0
-    nx, ny, nz = g.n[0], g.n[1], g.n[2]
-    for oz in range(g.noff[2]):
-        zz = c[2] + g.offs[2, oz]
+    for oz in range(gi[5]):
+        zz = c2 + gi[15 + oz]
         if zz < 0 or zz >= nz:
             continue
-        for oy in range(g.noff[1]):
-            yy = c[1] + g.offs[1, oy]
-            if g.per[1]:
+        for oy in range(gi[4]):
+            yy = c1 + gi[12 + oy]
+            if pery:
                 yy = yy % ny
             elif yy < 0 or yy >= ny:
                 continue
-            for ox in range(g.noff[0]):
-                xx = c[0] + g.offs[0, ox]
-                if g.per[0]:
+            for ox in range(gi[3]):
+                xx = c0 + gi[9 + ox]
+                if perx:
                     xx = xx % nx
                 elif xx < 0 or xx >= nx:
                     continue
                 cc = (zz * ny + yy) * nx + xx
-                for s in range(g.start[cc], g.start[cc + 1]):
-                    j = g.order[s]
+                for s in range(start[cc], start[cc + 1]):
+                    j = order[s]
                     if img == 0 and j <= i:
                         continue
                     d0 = q0 - x[j, 0]
@@ -202,6 +206,22 @@ def _candidates(i, img, x, r, box, g, rmax, out_key, k0, write):
 
 
 @njit(cache=True)
+def _grid_arrays(g):
+    """The grid's shape as the two plain arrays :func:`_candidates` takes."""
+    gi = np.empty(18, np.int64)
+    gf = np.empty(6)
+    for a in range(3):
+        gi[a] = g.n[a]
+        gi[3 + a] = g.noff[a]
+        gi[6 + a] = g.per[a]
+        gf[a] = g.cs[a]
+        gf[3 + a] = g.lo[a]
+        for o in range(3):
+            gi[9 + 3 * a + o] = g.offs[a, o]
+    return gi, gf
+
+
+@njit(cache=True)
 def _n_images(box):
     return 4 if (box.mirror_x and box.mirror_y) else (2 if (box.mirror_x or box.mirror_y) else 1)
 
@@ -217,7 +237,7 @@ def _image_kind(box, a):
 
 
 @njit(parallel=True, cache=True)
-def _count_pass(x, r, box, g):
+def _count_pass(x, r, box, start, order, gi, gf):
     """Pass 1: the number of records of each sphere, as CSR offsets (N+1)."""
     n = x.shape[0]
     rmax = r.max()
@@ -227,25 +247,32 @@ def _count_pass(x, r, box, g):
     for i in prange(n):
         c = 0
         for a in range(nimg):
-            c += _candidates(i, _image_kind(box, a), x, r, box, g, rmax, dummy, 0, False)
+            c += _candidates(i, _image_kind(box, a), x, r, box, start, order, gi, gf, rmax,
+                             dummy, 0, False)
         cnt[i + 1] = c
     return np.cumsum(cnt)
 
 
 @njit(parallel=True, cache=True)
-def _fill_pass(x, r, box, g, istart, old, pi, pj, img, xi):
+def _fill_pass(x, r, box, grid, istart, old, pi, pj, img, xi):
     """Pass 2: each sphere's records at its offset, sorted by key 4 j + img, springs of the old
     list merged in by key."""
     n = x.shape[0]
     rmax = r.max()
     nimg = _n_images(box)
     key = np.empty(istart[n], np.int64)
-    okey = 4 * old.pj + old.img
+    start, order, gi, gf = grid
+    opj = old.pj
+    oimg = old.img
+    ost = old.istart
+    oxi = old.xi
+    okey = 4 * opj + oimg
     for i in prange(n):
         k0 = istart[i]
         c = 0
         for a in range(nimg):
-            c += _candidates(i, _image_kind(box, a), x, r, box, g, rmax, key, k0 + c, True)
+            c += _candidates(i, _image_kind(box, a), x, r, box, start, order, gi, gf, rmax, key,
+                             k0 + c, True)
         for a in range(k0 + 1, k0 + c):  # insertion sort: short lists
             kk = key[a]
             b = a - 1
@@ -253,8 +280,8 @@ def _fill_pass(x, r, box, g, istart, old, pi, pj, img, xi):
                 key[b + 1] = key[b]
                 b -= 1
             key[b + 1] = kk
-        ko = old.istart[i]
-        kend = old.istart[i + 1]
+        ko = ost[i]
+        kend = ost[i + 1]
         for a in range(k0, k0 + c):
             pi[a] = i
             pj[a] = key[a] // 4
@@ -262,9 +289,9 @@ def _fill_pass(x, r, box, g, istart, old, pi, pj, img, xi):
             while ko < kend and okey[ko] < key[a]:
                 ko += 1
             if ko < kend and okey[ko] == key[a]:
-                xi[a, 0] = old.xi[ko, 0]
-                xi[a, 1] = old.xi[ko, 1]
-                xi[a, 2] = old.xi[ko, 2]
+                xi[a, 0] = oxi[ko, 0]
+                xi[a, 1] = oxi[ko, 1]
+                xi[a, 2] = oxi[ko, 2]
 
 
 @njit(cache=True)
@@ -274,13 +301,14 @@ def build_pairs3(x, r, box, old):
     """
     n = x.shape[0]
     g = make_grid(x, r, box)
-    istart = _count_pass(x, r, box, g)
+    gi, gf = _grid_arrays(g)
+    istart = _count_pass(x, r, box, g.start, g.order, gi, gf)
     K = istart[n]
     pi = np.empty(K, np.int64)
     pj = np.empty(K, np.int64)
     img = np.empty(K, np.int64)
     xi = np.zeros((K, 3))
-    _fill_pass(x, r, box, g, istart, old, pi, pj, img, xi)
+    _fill_pass(x, r, box, (g.start, g.order, gi, gf), istart, old, pi, pj, img, xi)
     # the real records by their j (ascending record index): the gather's fixed order
     tc = np.zeros(n + 1, np.int64)
     for k in range(K):

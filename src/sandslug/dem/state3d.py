@@ -105,6 +105,9 @@ class SphereSystem:
         self.pl_mu = np.array([p.mu for p in pl], float).reshape(npl)
         nrm = np.linalg.norm(self.pl_normal, axis=1) if npl else np.ones(0)
         self.pl_normal = self.pl_normal / nrm[:, None] if npl else self.pl_normal
+        self.pl_plane = np.ascontiguousarray(np.column_stack([self.pl_normal, self.pl_offset]))
+        self.pl_disc = np.ascontiguousarray(np.column_stack([self.pl_centre, self.pl_radius,
+                                                             self.pl_mu]))
         self.law = self.model.params()
         self.law_w = self.model.wall_params()
         self.rebuild()
@@ -131,7 +134,7 @@ class SphereSystem:
 
     @property
     def plane_arrays(self) -> Planes3:
-        return Planes3(self.pl_normal, self.pl_offset, self.pl_centre, self.pl_radius, self.pl_mu)
+        return Planes3(self.pl_plane, self.pl_disc)
 
     @property
     def box(self) -> Box3:
