@@ -255,11 +255,16 @@ def simulate(
     checkpoint_every: Optional[int] = typer.Option(None, "--checkpoint-every", metavar="STEPS",
                                                    help="Steps between checkpoints (for "
                                                         "sandslug resume)."),
+    threads: Optional[int] = typer.Option(None, "--threads", metavar="N",
+                                          help="Threads inside the run (run.threads; default: "
+                                               "all cores). The answer does not depend on it."),
     overwrite: bool = OverwriteOpt,
 ):
     """Run a scenario: history.csv/.nc, summary.json and plots in --out."""
     if checkpoint_every is not None:
         sets = list(sets) + [f"run.checkpoint_every={checkpoint_every}"]
+    if threads is not None:
+        sets = list(sets) + [f"run.threads={threads}"]
     sp = build_spec(spec_file, preset, attachment, t_end_bar, cb_over_H, frames, sets, t_end)
     with time_bar(sp.name) as cb:
         s = simulate_to(out, sp, overwrite, progress=cb)
