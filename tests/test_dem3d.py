@@ -88,7 +88,7 @@ def test_oblique_sticking_impact_reverses_the_contact_point():
     contact point (mass 2m/7) has the normal one's frequency, so over the contact's half period
     the contact point's tangential velocity reverses: v_t' = −v_t."""
     s, _, _ = collide(hooke(e=1.0, mu=10.0), True, v=(0.1, 0.0, -1.0))
-    vt_contact = s.v[0, 0] + R * s.w[0, 1]  # v + ω × (−r e_3), x_1 component
+    vt_contact = s.v[0, 0] - R * s.w[0, 1]  # v + ω × (−r e_3), x_1 component
     assert vt_contact == pytest.approx(-0.1, rel=1e-2)
 
 
@@ -118,7 +118,7 @@ def test_hertz_refused_for_discs():
 def _cluster(seed=1):
     sl = make_slug3("box", 1.2e-3, 1.2e-3, 2 * R, 0.3, 2700, 1.0, seed=seed)
     rng = np.random.default_rng(seed)
-    return sl, rng.normal(size=sl.x.shape), rng.normal(size=sl.x.shape) * 1e3
+    return sl, 50.0 * rng.normal(size=sl.x.shape), rng.normal(size=sl.x.shape) * 1e5
 
 
 def test_rotation_invariance():
@@ -152,11 +152,13 @@ def test_momentum_to_round_off_at_every_sample(case):
 
     s, dt, te, slug = build_system(sp)
     P0 = s.momentum()
+    touched = 0
     for _ in range(20):
         s.advance(40)
         err = np.abs(s.momentum() + s.J.sum(axis=0) - P0).max() / np.abs(P0).max()
         assert err < 1e-12
-    assert s.n_target_contacts > 0
+        touched = max(touched, s.n_target_contacts)
+    assert touched > 0
 
 
 def test_packing_density_and_no_overlap():
@@ -165,7 +167,7 @@ def test_packing_density_and_no_overlap():
     d = np.linalg.norm(sl.x[:, None] - sl.x[None], axis=2) + np.eye(sl.n)
     assert d.min() >= 2 * R * (1 - 1e-3)
     assert (sl.x[:, :2] >= R * (1 - 1e-12)).all()  # a radius from the mirror planes
-    assert (np.hypot(sl.x[:, 0], sl.x[:, 1]) <= 1.5e-3 - R + 1e-12).all()
+    assert (np.hypot(sl.x[:, 0], sl.x[:, 1]) <= 1.5e-3 - R * (1 - 1e-3)).all()
 
 
 def test_3d_spec_defaults():

@@ -3,8 +3,8 @@
 Random sequential addition jams near ρ̄ = 0.38 in 3D and slows long before, so the spheres are
 placed uniformly at random (overlaps allowed) and the overlaps are then relaxed: sweeps of a cell
 grid push every overlapping pair apart along its normal (half the overlap each, 1.2× over-relaxed)
-and project the centres back into the container, until no overlap exceeds 10⁻⁶ of the smaller
-radius. Below the random close packing (0.64) this converges in tens of sweeps; 10⁵ spheres at
+and project the centres back into the container, until no overlap exceeds 10⁻³ of the smaller
+radius (an elastic energy below 10⁻⁷ of the kinetic at 400 m/s). Below the random close packing (0.64) this converges in tens of sweeps; 10⁵ spheres at
 ρ̄ = 0.35 take a few seconds (docs/validation_dem3d.md). Deterministic for a seed.
 
 Geometry (the target below, the slug moving in −x_3): a cylinder of radius R about the x_3
@@ -53,15 +53,15 @@ def _project(x, r, shape, lx, ly, z0, height, qx, qy):
         ri = r[i]
         if shape == CYLINDER:
             rad = lx
-            if qx and x[i, 0] < ri:
-                x[i, 0] = ri
-            if qy and x[i, 1] < ri:
-                x[i, 1] = ri
             rho = math.sqrt(x[i, 0] ** 2 + x[i, 1] ** 2)
             if rho > rad - ri:
                 s = (rad - ri) / rho
                 x[i, 0] *= s
                 x[i, 1] *= s
+            if qx and x[i, 0] < ri:
+                x[i, 0] = ri
+            if qy and x[i, 1] < ri:
+                x[i, 1] = ri
         else:
             x[i, 0] -= lx * np.floor(x[i, 0] / lx)
             x[i, 1] -= ly * np.floor(x[i, 1] / ly)

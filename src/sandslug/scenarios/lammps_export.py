@@ -74,6 +74,10 @@ def export_lammps(spec: Spec, out_dir: str | Path, wall_friction: Optional[float
     """Write ``in.sandslug`` and ``data.sandslug`` into ``out_dir``; return their paths (a list)
     carrying the parameters (string keys). Run with ``lmp -in in.sandslug`` in ``out_dir``
     (serial: one MPI rank, OMP_NUM_THREADS=1)."""
+    if spec.sand.dimension == 3:  # spheres: in.lammps of the 3D sibling
+        from .lammps_export3d import export_lammps3d
+
+        return LammpsExport(export_lammps3d(spec, out_dir, thermo_every), {})
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     sand = spec.sand
