@@ -26,7 +26,7 @@ from typing import Optional
 
 from ..io import write_text
 from ..spec import Spec
-from ..dem.laws.hooke import damping_factor
+from ..dem.laws.hooke import lammps_coefficients
 from .sand import slug_for
 from .rigid import T_END_BAR_DEFAULT, default_dt
 
@@ -50,7 +50,7 @@ def lammps_parameters(spec: Spec, wall_friction: Optional[float] = None) -> dict
     sand = spec.sand
     kn = sand.normal_stiffness()
     m = sand.particle_mass
-    beta = damping_factor(sand.restitution)
+    coeff = lammps_coefficients(kn, sand.restitution, sand.stiffness_ratio, m)
     dt, t_e = default_dt(spec)
     t_end_bar = spec.run.t_end_bar if spec.run.t_end_bar is not None else T_END_BAR_DEFAULT
     n_steps = int(math.ceil(t_end_bar * sand.height / sand.velocity / dt - 1e-9))
@@ -60,9 +60,7 @@ def lammps_parameters(spec: Spec, wall_friction: Optional[float] = None) -> dict
     if mu_lat is None:
         mu_lat = mu_w
     return dict(
-        kn=kn, kt=sand.stiffness_ratio * kn,
-        gamma_n_pair=beta * math.sqrt(kn / (m / 2.0)),
-        gamma_n_wall=beta * math.sqrt(kn / m),
+        **coeff,  # K_n, K_t, γ_n of the pair and of a wall: the law's own mapping
         mu=sand.friction, mu_wall=mu_w, mu_lateral=mu_lat, mass=m, dt=dt, t_e=t_e,
         n_steps=n_steps,
         skin=sand.diameter / 2.0,
