@@ -27,7 +27,28 @@ from .targets import end_time
 FACTOR = {"full": 1.0, "half": 2.0, "quarter": 4.0}
 N_RINGS = 24
 MAX_OVERLAP = 1.0
-BYTES_PER_SPHERE = 2400  # the engine's arrays per sphere, records included (measured, about)
+# the engine's arrays per sphere: ~33 doubles of state and boundaries and ~8 records of 13
+# words each, doubled while a rebuild holds the old and the new list (an estimate)
+BYTES_PER_SPHERE = 2400
+
+
+def check_size(sand) -> int:
+    """The model's sphere count, refused (one line) before any allocation where its arrays
+    would not fit in the memory this machine has."""
+    import os
+
+    vol = footprint_area(sand) * sand.height / FACTOR[sand.model_symmetry]
+    n = int(round(sand.rho_bar * vol / (math.pi * sand.diameter**3 / 6.0)))
+    try:
+        avail = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        return n
+    if n * BYTES_PER_SPHERE > 0.8 * avail:
+        raise SpecError(f"the slug has {n} spheres (about {n * BYTES_PER_SPHERE / 2**30:.1f} GiB "
+                        f"of arrays), more than this machine's {avail / 2**30:.1f} GiB allow: "
+                        "make sand.width or sand.height smaller, or use a symmetry plane",
+                        "sand.width")
+    return n
 
 
 def threads_for(spec: Spec) -> int:
@@ -58,6 +79,7 @@ def footprint_area(sand) -> float:
 def build_system(spec: Spec):
     """(system, dt, t_e, slug) of the rigid 3D problem."""
     sand, target = spec.sand, spec.target
+    check_size(sand)
     model = contact_model(sand)
     z0 = sand.standoff or 0.0
     slug = slug3_for(sand, z0=z0)
