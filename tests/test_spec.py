@@ -94,7 +94,7 @@ def test_every_kind_is_registered_with_its_own_fields():
     from sandslug.scenarios import targets as T
     from sandslug.spec import TargetSpec
 
-    assert set(T.KINDS) == {"rigid", "block", "plate", "beam"}
+    assert set(T.KINDS) == {"rigid", "block", "plate", "beam", "rigid_disc"}
     assert set(T.TARGETS["rigid"].model_fields) == {"kind"}
     assert "cb_over_H" in T.TARGETS["block"].model_fields
     assert "cb_over_H" not in T.TARGETS["plate"].model_fields
