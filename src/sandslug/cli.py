@@ -214,6 +214,9 @@ def simulate(
     checkpoint_every: Optional[int] = typer.Option(None, "--checkpoint-every", metavar="STEPS",
                                                    help="Steps between checkpoints (for "
                                                         "sandslug resume)."),
+    threads: Optional[int] = typer.Option(None, "--threads", metavar="N",
+                                          help="Threads inside the run (run.threads; default: "
+                                               "all cores). The answer does not depend on it."),
     overwrite: bool = OverwriteOpt,
     force: bool = typer.Option(False, "--force",
                                help="Run even beyond the plausibility limits (run.max_particles, "
@@ -224,6 +227,8 @@ def simulate(
 
     if checkpoint_every is not None:
         sets = list(sets) + [f"run.checkpoint_every={checkpoint_every}"]
+    if threads is not None:
+        sets = list(sets) + [f"run.threads={threads}"]
     sp = build_spec(spec_file, preset, attachment, t_end_bar, cb_over_H, frames, sets, t_end)
     estimate: list = []  # printed as the work starts (an input error found first: not at all)
     with time_bar(sp.name, estimate) as cb:
