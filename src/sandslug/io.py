@@ -46,6 +46,27 @@ def atomic_path(path: str | Path, suffix: str = ""):
         raise
 
 
+@contextmanager
+def atomic_folder(final: str | Path):
+    """Yield a temporary folder beside ``final``; on success rename it onto ``final`` (where a
+    concurrent duplicate finished first, the temporary one is dropped); on an error remove it.
+    A folder is then either whole or absent (sweep points, design evaluations)."""
+    import shutil
+    import uuid
+
+    final = Path(final)
+    tmp = final.parent / f".{final.name}.{uuid.uuid4().hex[:8]}.tmp"
+    try:
+        yield tmp
+        if final.exists():
+            shutil.rmtree(tmp, ignore_errors=True)
+        else:
+            tmp.rename(final)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+
+
 def write_text(path: str | Path, text: str) -> None:
     with atomic_path(path) as tmp:
         with open(tmp, "w", encoding="utf-8") as f:
@@ -95,10 +116,12 @@ def write_history_csv(path: str | Path, columns: Mapping[str, np.ndarray],
 
 def write_history_nc(path: str | Path, columns: Mapping[str, np.ndarray], attrs: Mapping,
                      units: Mapping[str, str] | None = None,
-                     long_names: Mapping[str, str] | None = None) -> None:
+                     long_names: Mapping[str, str] | None = None,
+                     fields: Mapping[str, dict] | None = None) -> None:
     """The same columns as an xarray Dataset on dimension ``t``, NetCDF4 via h5netcdf; each
     variable (and the coordinate ``t``) with the CF attributes ``units`` and ``long_name`` that
-    ``units`` / ``long_names`` give it (a column neither names gets ``long_name`` = its name)."""
+    ``units`` / ``long_names`` give it (a column neither names gets ``long_name`` = its name).
+    ``fields``: variables of more dimensions (:attr:`sandslug.result.SimResult.fields`)."""
     import xarray as xr
 
     def var_attrs(k: str) -> dict:
@@ -113,7 +136,13 @@ def write_history_nc(path: str | Path, columns: Mapping[str, np.ndarray], attrs:
         if k == "t":
             continue
         data_vars[k] = ("t", np.asarray(v, dtype=float), var_attrs(k))
-    ds = xr.Dataset(data_vars, coords={"t": ("t", t, {"units": "s", **var_attrs("t")})})
+    coords = {"t": ("t", t, {"units": "s", **var_attrs("t")})}
+    for k, f in (fields or {}).items():
+        for c, (vals, u, ln) in f["coords"].items():
+            coords[c] = (c, np.asarray(vals, float), {"units": u, "long_name": ln})
+        data_vars[k] = (tuple(f["dims"]), np.asarray(f["data"], float),
+                        {"units": f["units"], "long_name": f["long_name"]})
+    ds = xr.Dataset(data_vars, coords=coords)
     ds.attrs.update({k: (json.dumps(_jsonable(v)) if not isinstance(v, (str, int, float)) else v)
                      for k, v in attrs.items()})
     write_dataset(path, ds)

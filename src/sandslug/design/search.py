@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import logging
 import math
-import signal
 import warnings
 from contextlib import contextmanager, nullcontext
 from pathlib import Path
@@ -34,10 +33,12 @@ from optuna.distributions import (CategoricalDistribution, FloatDistribution,
 from optuna.trial import TrialState
 
 from .. import io
+from ..driver import signal_flag
 from ..errors import SandslugError, SpecError
 from ..seeds import aggregate
 from ..spec import load_preset, with_overrides
 from .evaluate import EvaluateFn, PointStore, key_of, make_runner, summary_values
+from ..progress import CountBar
 from .problem import Design
 from .screen import screen
 
@@ -82,25 +83,11 @@ def quiet_optuna():
 
 @contextmanager
 def stop_on_signals():
-    """SIGINT/SIGTERM set a flag (yielded as a callable) instead of raising wherever Python is:
-    the loop stops at its next step with a KeyboardInterrupt, never inside a cleanup that would
-    swallow it. (A run's own time loop catches them itself: sandslug.driver.)"""
-    flag = {"sig": None}
-
-    def handler(signum, frame):
-        flag["sig"] = signum
-
-    old = {}
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        try:
-            old[sig] = signal.signal(sig, handler)
-        except ValueError:  # not the main thread: leave signals alone
-            pass
-    try:
+    """SIGINT/SIGTERM set a flag (yielded as a callable, :func:`sandslug.driver.signal_flag`)
+    instead of raising wherever Python is: the loop stops at its next step with a
+    KeyboardInterrupt, never inside a cleanup that would swallow it."""
+    with signal_flag() as flag:
         yield lambda: flag["sig"] is not None
-    finally:
-        for sig, h in old.items():
-            signal.signal(sig, h)
 
 
 def open_study(design: Design, out: Path) -> optuna.Study:
@@ -312,27 +299,9 @@ def _plain(v):
     return v
 
 
-class Bar:
-    """A rich progress bar counting evaluations (and the designs screened out)."""
-
-    def __init__(self, total: int):
-        from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
-                                   TimeElapsedColumn, TimeRemainingColumn)
-
-        self.progress = Progress(TextColumn("[bold]design"), BarColumn(), MofNCompleteColumn(),
-                                 TextColumn("evaluations, {task.fields[screened]} screened"),
-                                 TimeElapsedColumn(), TimeRemainingColumn())
-        self.task = self.progress.add_task("design", total=total, screened=0)
-
-    def update(self, done: int, screened: int):
-        self.progress.update(self.task, completed=done, screened=screened)
-
-    def __enter__(self):
-        self.progress.__enter__()
-        return self
-
-    def __exit__(self, *exc):
-        return self.progress.__exit__(*exc)
+def Bar(total: int) -> CountBar:
+    """The search's bar: evaluations, and the designs screened out."""
+    return CountBar("design", total, "evaluations", "screened")
 
 
 def run_search(design: Design, out: Path, workers: int = 2, scheduler: str | None = None,

@@ -141,6 +141,12 @@ class Target(Section):
         """The core's crush (m) at a core compression ``eps_c`` = Δc/c; None: no core."""
         return None
 
+    def settle_rule(self, sand, load: str):
+        """An object with ``add(row)`` (each history row) and ``done()`` (the answer has
+        settled: the run may end early), or None: the scenario's own end (a beam's:
+        :class:`sandslug.targets.beam.Settled`)."""
+        return None
+
     def checks(self, sand) -> list[str]:
         """Warnings (one line each) about this target against ``sand``; errors raise."""
         return []
@@ -149,6 +155,10 @@ class Target(Section):
         """Names the key a densified core's answer depends on, with its value (None: no core;
         :class:`~.core.FoamCore`)."""
         return None
+
+    def face_radius(self) -> float:
+        """The radius (m) of a rigid face around the slug's axis; inf: an unbounded face."""
+        return math.inf
 
     def impulse_velocity(self) -> float | None:
         """The uniform initial velocity (m/s, in −x_2) of ``run.load = "impulse"``; None: this
