@@ -25,7 +25,7 @@ from ..io import write_text
 from ..spec import Spec
 from .rigid3d import default_dt3, footprint_area
 from .sand import contact_model, slug3_for
-from .targets import end_time
+from .model import end_time
 
 
 def whole_slug(x: np.ndarray, v: np.ndarray, r: np.ndarray, symmetry: str):

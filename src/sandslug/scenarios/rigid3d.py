@@ -22,7 +22,7 @@ from ..errors import BlowUpError, SpecError
 from ..result import Frame, Progress, SimResult
 from ..spec import Spec, with_overrides
 from .sand import contact_model, slug3_for
-from .targets import end_time
+from .model import end_time
 
 FACTOR = {"full": 1.0, "half": 2.0, "quarter": 4.0}
 N_RINGS = 24
