@@ -97,6 +97,22 @@ def test_estimate_counts_are_what_the_run_builds(preset):
     assert est.n_steps > 100 and est.line().startswith("estimate: ")
 
 
+@pytest.mark.parametrize("preset", ["rigid-3d", "rigid-3d-periodic"])
+def test_3d_estimate_counts_the_spheres_the_packing_places(preset):
+    """In 3D the estimate is the model's spheres (a quarter of the cylinder by default), the
+    number the packing places, so a 3D unit slip is refused on the sphere count too."""
+    from sandslug.errors import SandslugError
+    from sandslug.plausible import check_plausible, estimate
+    from sandslug.scenarios.sand import slug3_for
+    from sandslug.spec import load_preset, with_overrides
+
+    sp = with_overrides(load_preset(preset), {"sand": {"height": 1e-3, "width": 4e-3}})
+    n = slug3_for(sp.sand).x.shape[0]
+    assert estimate(sp).n_particles == pytest.approx(n, rel=0.01, abs=2)
+    with pytest.raises(SandslugError, match=r"spheres, above run.max_particles"):
+        check_plausible(with_overrides(sp, {"sand": {"height": 30.0}}))
+
+
 def _signalled(tmp_path, sig, when):
     """simulate a 6 cm wide G-II slug (SIGINT ignored on entry, as for a script's background job)
     and send ``sig`` at ``when``: "start" (during the imports) or "estimate" (as the estimate

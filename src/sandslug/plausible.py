@@ -104,7 +104,12 @@ def unit_slips(spec) -> list[str]:
 
 
 def particle_count(sand) -> int:
-    """N = round(ρ̄ W H / (π D²/4)), the discs :func:`sandslug.dem.packing.make_slug` places."""
+    """N = round(ρ̄ W H / (π D²/4)), the discs :func:`sandslug.dem.packing.make_slug` places; in
+    3D the model's spheres (:func:`sandslug.scenarios.rigid3d.sphere_count`)."""
+    if sand.dimension == 3:
+        from .scenarios.rigid3d import sphere_count
+
+        return sphere_count(sand)
     return int(round(sand.rho_bar * sand.width * sand.height / (math.pi * sand.diameter ** 2 / 4)))
 
 
@@ -179,9 +184,10 @@ def check_plausible(spec, force: bool = False) -> Estimate:
         if force:
             return
         if what == "particles" and n > max_p:
+            kind = "spheres" if sand.dimension == 3 else "discs"
             raise SandslugError(
                 f"sand.height = {sand.height:g} m, sand.width = {sand.width:g} m, "
-                f"sand.diameter = {sand.diameter:g} m give ~{n:,} discs, above run.max_particles "
+                f"sand.diameter = {sand.diameter:g} m give ~{n:,} {kind}, above run.max_particles "
                 f"= {max_p:,}" + lift.format(what="particles", n=n), "sand.height")
         if what == "elements" and n > max_e:
             cols, rows, ls = extra

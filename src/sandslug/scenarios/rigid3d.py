@@ -32,13 +32,19 @@ MAX_OVERLAP = 1.0
 BYTES_PER_SPHERE = 2400
 
 
+def sphere_count(sand) -> int:
+    """The model's sphere count, ρ̄ V / (π D³/6) of the model's share V of the slug, without
+    packing it (:func:`sandslug.plausible.particle_count` reads it before a run allocates)."""
+    vol = footprint_area(sand) * sand.height / FACTOR[sand.model_symmetry]
+    return int(round(sand.rho_bar * vol / (math.pi * sand.diameter**3 / 6.0)))
+
+
 def check_size(sand) -> int:
     """The model's sphere count, refused (one line) before any allocation where its arrays
     would not fit in the memory this machine has."""
     import os
 
-    vol = footprint_area(sand) * sand.height / FACTOR[sand.model_symmetry]
-    n = int(round(sand.rho_bar * vol / (math.pi * sand.diameter**3 / 6.0)))
+    n = sphere_count(sand)
     try:
         avail = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
     except (ValueError, OSError, AttributeError):
