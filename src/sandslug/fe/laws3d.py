@@ -1,0 +1,168 @@
+"""The constitutive laws of the 3D element (hex.py): the 2D laws' math with six stress components.
+
+The material table, the per-call constants (:func:`sandslug.fe.constitutive.constants`: λ, μ
+and each law's own) and the laws' ids are the 2D ones (:mod:`sandslug.fe.constitutive`): a
+material row works in either dimension. What differs is the number of components: the stress
+(σ11, σ22, σ33, σ23, σ13, σ12) and, in the history ``hist`` (Np, N_HIST3), the plastic strain
+(ε^p_11, ε^p_22, ε^p_33, γ^p_23, γ^p_13, γ^p_12) (engineering shears) in columns 0–5 and J2's
+equivalent plastic strain ε̄^p in column 6.
+
+* **elastic**: the trial stress is the answer.
+* **J2** (:mod:`.constitutive.j2`): q = √(3/2 s:s) with all six components, the same radial return
+  Δε̄^p = f^tr/(3μ + H) (Simo & Hughes, Box 3.2) and the same Cowper–Symonds root
+  (:func:`.constitutive.j2._rate_root`, dimension-free).
+* **foam** (:mod:`.constitutive.foam_overstress`, Eqs 3.7–3.12): every component flows on its own
+  at Y = σ_c by the implicit over-stress update of one component
+  (:func:`.constitutive.foam_overstress._flow`, dimension-free); the crush direction, which
+  densifies beyond ε_D (hardening H_t, or lock-up), is x_3, through the plate's thickness (the 2D
+  law's component 2); the three normal components are coupled through the elasticity and solved
+  by Gauss–Seidel sweeps as in 2D, the three shears each on its own.
+
+The 2D laws are not changed: these functions sit beside them.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+
+from .constitutive import ELASTIC, FOAM, J2
+from .constitutive.foam_overstress import EPS_D, H_T, IKN, IKNH, IKS, KD, Y, _flow
+from .constitutive.j2 import CS_Q, H_ISO, KDDT, KI3MH, SIG_Y, _rate_root
+from .constitutive.layout import K_LAM, K_MU
+
+N_HIST3 = 7
+H3_EQ = 6  # ε̄^p of J2
+FOAM_ID = FOAM
+CRUSH = 2  # the foam's crush component: σ_33
+
+
+@nb.njit(cache=True)
+def q2_3(t):
+    """q² = 3/2 s:s of a 6-component stress tuple."""
+    p = (t[0] + t[1] + t[2]) / 3.0
+    a = t[0] - p
+    b = t[1] - p
+    c = t[2] - p
+    return 1.5 * (a * a + b * b + c * c + 2.0 * (t[3] * t[3] + t[4] * t[4] + t[5] * t[5]))
+
+
+@nb.njit(cache=True, error_model="numpy")
+def j2_flow3(T, o, hist, mtab, mcon, k):
+    """J2's radial return of row o of T in place (Simo & Hughes, Box 3.2); (w_p, w_v) per unit
+    volume (0, 0 where it stays elastic)."""
+    t = (T[o, 0], T[o, 1], T[o, 2], T[o, 3], T[o, 4], T[o, 5])
+    H = mtab[k, H_ISO]
+    ep = hist[o, H3_EQ]
+    sy = mtab[k, SIG_Y] + H * ep
+    q2 = q2_3(t)
+    if not (q2 > sy * sy):
+        return 0.0, 0.0
+    mu = mcon[k, K_MU]
+    m3 = 3.0 * mu
+    qtr = math.sqrt(q2)
+    dep = (qtr - sy) * mcon[k, KI3MH]
+    kdt = mcon[k, KDDT]
+    if kdt > 0.0:
+        dep = _rate_root(qtr, m3, sy, H, kdt, mtab[k, CS_Q], dep)
+    p = (t[0] + t[1] + t[2]) / 3.0
+    c = 1.5 * dep / qtr  # Δε^p = c s^tr
+    for i in range(3):
+        d = c * (t[i] - p)
+        T[o, i] = t[i] - 2.0 * mu * d
+        hist[o, i] += d
+    for i in range(3, 6):
+        g = 2.0 * c * t[i]  # engineering shear
+        T[o, i] = t[i] - mu * g
+        hist[o, i] += g
+    hist[o, H3_EQ] = ep + dep
+    qn = qtr - m3 * dep
+    wv = 0.0
+    if kdt > 0.0:
+        wv = max(0.0, (qn - (sy + H * dep)) * dep)
+    return qn * dep, wv
+
+
+@nb.njit(cache=True, error_model="numpy")
+def foam_flow3(T, o, hist, mtab, mcon, k):
+    """The foam's implicit over-stress return of row o of T in place (module docstring);
+    (w_p, w_v) per unit volume."""
+    Y0 = mtab[k, Y]
+    epsD = mtab[k, EPS_D]
+    H = mtab[k, H_T]
+    t0, t1, t2 = T[o, 0], T[o, 1], T[o, 2]
+    Y2 = Y0
+    if t2 < 0.0 and -hist[o, CRUSH] > epsD:
+        Y2 = Y0 + H * (-hist[o, CRUSH] - epsD)
+    if not (abs(t0) > Y0 or abs(t1) > Y0 or abs(t2) > Y2 or abs(T[o, 3]) > Y0
+            or abs(T[o, 4]) > Y0 or abs(T[o, 5]) > Y0):
+        return 0.0, 0.0
+    lam = mcon[k, K_LAM]
+    mu = mcon[k, K_MU]
+    kd = mcon[k, KD]
+    ik = mcon[k, IKN]
+    ikH = mcon[k, IKNH]
+    e0 = hist[o, 0]
+    e1 = hist[o, 1]
+    e2 = hist[o, 2]
+    p0 = 0.0
+    p1 = 0.0
+    p2 = 0.0
+    for it in range(60):
+        q0 = _flow(t0 - lam * (p1 + p2), e0, ik, ikH, Y0, epsD, H, False)
+        q1 = _flow(t1 - lam * (q0 + p2), e1, ik, ikH, Y0, epsD, H, False)
+        q2 = _flow(t2 - lam * (q0 + q1), e2, ik, ikH, Y0, epsD, H, True)
+        ch = abs(q0 - p0) + abs(q1 - p1) + abs(q2 - p2)
+        p0 = q0
+        p1 = q1
+        p2 = q2
+        if ch <= 1e-15 + 1e-13 * (abs(p0) + abs(p1) + abs(p2)):
+            break
+    iks = mcon[k, IKS]
+    g3 = _flow(T[o, 3], hist[o, 3], iks, iks, Y0, epsD, H, False)
+    g4 = _flow(T[o, 4], hist[o, 4], iks, iks, Y0, epsD, H, False)
+    g5 = _flow(T[o, 5], hist[o, 5], iks, iks, Y0, epsD, H, False)
+    ptr = p0 + p1 + p2
+    T[o, 0] = t0 - lam * ptr - 2.0 * mu * p0
+    T[o, 1] = t1 - lam * ptr - 2.0 * mu * p1
+    T[o, 2] = t2 - lam * ptr - 2.0 * mu * p2
+    T[o, 3] -= mu * g3
+    T[o, 4] -= mu * g4
+    T[o, 5] -= mu * g5
+    hist[o, 0] = e0 + p0
+    hist[o, 1] = e1 + p1
+    hist[o, 2] = e2 + p2
+    hist[o, 3] += g3
+    hist[o, 4] += g4
+    hist[o, 5] += g5
+    wp = (T[o, 0] * p0 + T[o, 1] * p1 + T[o, 2] * p2 + T[o, 3] * g3 + T[o, 4] * g4
+          + T[o, 5] * g5)
+    wv = kd * (p0 * p0 + p1 * p1 + p2 * p2 + g3 * g3 + g4 * g4 + g5 * g5)
+    return wp, wv
+
+
+@nb.njit(cache=True, error_model="numpy")
+def law_return3(T, o, hist, law, mtab, mcon, k):
+    """Row o's trial stress through its law, in place: (w_p, w_v) per unit volume."""
+    if law == J2:
+        return j2_flow3(T, o, hist, mtab, mcon, k)
+    if law == FOAM:
+        return foam_flow3(T, o, hist, mtab, mcon, k)
+    return 0.0, 0.0
+
+
+@nb.njit(cache=True, error_model="numpy")
+def returns(T, VOL, hist, h, law, mtab, mcon, k):
+    """The eight points of hex h through the law: the plastic (w_p − w_v) and viscous (w_v)
+    dissipation over their mid-step volumes, in point order."""
+    dp = 0.0
+    dv = 0.0
+    if law == ELASTIC:
+        return dp, dv
+    for g in range(8):
+        o = 8 * h + g
+        wp, wv = law_return3(T, o, hist, law, mtab, mcon, k)
+        dp += (wp - wv) * VOL[o]
+        dv += wv * VOL[o]
+    return dp, dv

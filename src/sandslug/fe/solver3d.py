@@ -1,0 +1,437 @@
+"""Explicit updated-Lagrangian 3D solver on hexahedra: the 2D solver's scheme in three dimensions.
+
+One central-difference step (Newmark β = 0, lumped mass), as in :mod:`sandslug.fe.solver`:
+
+1. v^{n+1/2} = v^{n−1/2} + dt (f_ext^n − f_int^n)/m, then the supports (:class:`Supports3D`:
+   held dofs, the compression-only foundation x_3 ≥ 0) and the momentum they remove booked as
+   their reaction impulse, by direction (:func:`update_nodes`, serial: its sums in node order);
+2. x^{n+1} = x^n + dt v^{n+1/2};
+3. the element loop (:func:`sandslug.fe.hex.hex_elements`, ``prange`` over hexes, each writing
+   only its own rows and its 24 nodal forces), then f_int^{n+1} gathered per node in a fixed
+   order (:func:`sandslug.fe.hex.gather_forces`), the dissipations summed over hexes in order:
+   1, 2 or N threads give the same bits.
+
+Units SI, whole 3D model (forces N, momenta N s, energies J: of the model, a quarter of the plate
+for a quarter model; the scenarios scale by ``Mesh3D.factor``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numba as nb
+import numpy as np
+
+from ..errors import BlowUpError, SandslugError
+from . import constitutive as C
+from . import materials as M
+from .constitutive.layout import RHO
+from .hex import N_SIG, N_W, gather_forces, hex_critical_dt, hex_elements, point_volumes
+from .laws3d import N_HIST3
+from .mesh3d import Mesh3D
+
+# accumulator slots (state.acc)
+A_J = 0  # 0, 1, 2: the supports' impulse on the structure in x_1, x_2, x_3 (N s)
+A_JE = 3  # 3, 4, 5: applied external impulse
+A_W_EXT = 6
+A_W_INT = 7
+A_D_PLASTIC = 8
+A_D_VISCOUS = 9
+A_D_CONTACT = 10  # kinetic energy removed by the unattached foundation
+A_STEPS = 11
+A_BAD = 12
+A_KE_N = 13
+A_EEL_N = 14
+A_T_WEXT = 15
+A_T_WINT = 16
+A_T_DCON = 17
+A_L_DPL = 18
+A_L_DVI = 19
+N_ACC = 24
+
+CHECKPOINT_ARRAYS = ("x", "v", "f_int", "sig", "hist", "acc")
+
+
+class FE3Arrays(NamedTuple):
+    """What a step changes: x, v (Nn, 3), m (Nn,), f_int (Nn, 3), sig (Np, 6), hist (Np,
+    N_HIST3), vol0 (Np,), acc (N_ACC,); Np = 8 × hexes."""
+
+    x: np.ndarray
+    v: np.ndarray
+    m: np.ndarray
+    f_int: np.ndarray
+    sig: np.ndarray
+    hist: np.ndarray
+    vol0: np.ndarray
+    acc: np.ndarray
+
+
+class FE3ModelArrays(NamedTuple):
+    """What it only reads: hexes (Nh, 8), mat (Nh,), mtab, the supports ``fixed`` (Nn, 3) and
+    ``contact`` (Nn,), the nodes' CSR of (hex, local node) entries (Mesh3D.node_csr)."""
+
+    hexes: np.ndarray
+    mat: np.ndarray
+    mtab: np.ndarray
+    fixed: np.ndarray
+    contact: np.ndarray
+    node_ptr: np.ndarray
+    node_ref: np.ndarray
+
+
+class HexScratch(NamedTuple):
+    """The element loop's work arrays (made once per kernel call): W (Nh, N_W) per-hex
+    coefficients, T (Np, 6) trial stresses, VOL (Np,) mid-step volumes, FH (Nh, 24) nodal
+    forces, OK (Nh,), DP, DV, EE (Nh,) each hex's dissipations and elastic energy."""
+
+    W: np.ndarray
+    T: np.ndarray
+    VOL: np.ndarray
+    FH: np.ndarray
+    OK: np.ndarray
+    DP: np.ndarray
+    DV: np.ndarray
+    EE: np.ndarray
+
+
+@nb.njit(cache=True)
+def scratch3(nh):
+    return HexScratch(np.empty((nh, N_W)), np.empty((8 * nh, N_SIG)), np.empty(8 * nh),
+                      np.zeros((nh, 24)), np.empty(nh, dtype=np.bool_), np.zeros(nh),
+                      np.zeros(nh), np.zeros(nh))
+
+
+@nb.njit(cache=True, error_model="numpy")
+def update_nodes(fs, fm, f_ext, dt, last):
+    """v^{n+1/2} with the supports, x^{n+1}; books impulses and works (node order)."""
+    x, v, m, f_int, acc = fs.x, fs.v, fs.m, fs.f_int, fs.acc
+    fixed, contact = fm.fixed, fm.contact
+    half = 0.5 * dt
+    j0 = 0.0
+    j1 = 0.0
+    j2 = 0.0
+    e0 = 0.0
+    e1 = 0.0
+    e2 = 0.0
+    wext = 0.0
+    wint = 0.0
+    dcon = 0.0
+    ke = 0.0
+    twe = 0.0
+    twi = 0.0
+    tdc = 0.0
+    for i in range(x.shape[0]):
+        mi = m[i]
+        a0 = v[i, 0]
+        a1 = v[i, 1]
+        a2 = v[i, 2]
+        b0 = a0 + dt * (f_ext[i, 0] - f_int[i, 0]) / mi
+        b1 = a1 + dt * (f_ext[i, 1] - f_int[i, 1]) / mi
+        b2 = a2 + dt * (f_ext[i, 2] - f_int[i, 2]) / mi
+        e0 += dt * f_ext[i, 0]
+        e1 += dt * f_ext[i, 1]
+        e2 += dt * f_ext[i, 2]
+        if fixed[i, 0] != 0:
+            j0 -= mi * b0
+            b0 = 0.0
+        if fixed[i, 1] != 0:
+            j1 -= mi * b1
+            b1 = 0.0
+        if fixed[i, 2] != 0:
+            j2 -= mi * b2
+            b2 = 0.0
+        if contact[i] != 0 and x[i, 2] + dt * b2 < 0.0:
+            vn = -x[i, 2] / dt
+            J = mi * (vn - b2)
+            j2 += J
+            dcon -= J * 0.5 * (vn + a2)
+            tdc -= J * 0.5 * vn
+            b2 = vn
+        m0 = 0.5 * (a0 + b0)
+        m1 = 0.5 * (a1 + b1)
+        m2 = 0.5 * (a2 + b2)
+        wext += dt * (f_ext[i, 0] * m0 + f_ext[i, 1] * m1 + f_ext[i, 2] * m2)
+        wint += dt * (f_int[i, 0] * m0 + f_int[i, 1] * m1 + f_int[i, 2] * m2)
+        if last:
+            ke += 0.5 * mi * (a0 * b0 + a1 * b1 + a2 * b2)
+            twe += half * (f_ext[i, 0] * b0 + f_ext[i, 1] * b1 + f_ext[i, 2] * b2)
+            twi += half * (f_int[i, 0] * b0 + f_int[i, 1] * b1 + f_int[i, 2] * b2)
+        v[i, 0] = b0
+        v[i, 1] = b1
+        v[i, 2] = b2
+        x[i, 0] += dt * b0
+        x[i, 1] += dt * b1
+        x[i, 2] += dt * b2
+    acc[A_J] += j0
+    acc[A_J + 1] += j1
+    acc[A_J + 2] += j2
+    acc[A_JE] += e0
+    acc[A_JE + 1] += e1
+    acc[A_JE + 2] += e2
+    acc[A_W_EXT] += wext
+    acc[A_W_INT] += wint
+    acc[A_D_CONTACT] += dcon
+    if last:
+        acc[A_KE_N] = ke
+        acc[A_T_WEXT] = twe
+        acc[A_T_WINT] = twi
+        acc[A_T_DCON] = tdc
+
+
+@nb.njit(cache=True, error_model="numpy")
+def update_elements(fs, fm, mcon, law, scr, dt, last):
+    """The element loop and the force gather; books the dissipation (in hex order). 1 on an
+    inverted hex (its index in acc[A_BAD])."""
+    bad = hex_elements(fs.x, fs.v, fm.hexes, fm.mat, fm.mtab, mcon, law, fs.sig, fs.hist, scr,
+                       dt, last)
+    acc = fs.acc
+    if bad >= 0:
+        acc[A_BAD] = bad
+        return 1
+    gather_forces(fs.f_int, scr.FH, fm.node_ptr, fm.node_ref)
+    dpl = 0.0
+    dvi = 0.0
+    eel = 0.0
+    for h in range(scr.DP.shape[0]):
+        dpl += scr.DP[h]
+        dvi += scr.DV[h]
+    acc[A_D_PLASTIC] += dpl
+    acc[A_D_VISCOUS] += dvi
+    if last:
+        for h in range(scr.EE.shape[0]):
+            eel += scr.EE[h]
+        acc[A_EEL_N] = eel
+        acc[A_L_DPL] = dpl
+        acc[A_L_DVI] = dvi
+    return 0
+
+
+@nb.njit(cache=True)
+def _all_finite(x, acc):
+    for i in range(x.shape[0]):
+        if not (abs(x[i, 0]) < 1e300 and abs(x[i, 1]) < 1e300 and abs(x[i, 2]) < 1e300):
+            acc[A_BAD] = -2.0 - i
+            return 1
+    return 0
+
+
+@nb.njit(cache=True, error_model="numpy")
+def advance3(fs, fm, f_ext, dt, nsteps):
+    """``nsteps`` steps of the structure (f_ext held fixed); 0, or 1 (NaN / inverted hex)."""
+    mcon, law = C.constants(fm.mtab, dt)
+    scr = scratch3(fm.hexes.shape[0])
+    for step in range(nsteps):
+        last = step == nsteps - 1
+        update_nodes(fs, fm, f_ext, dt, last)
+        if update_elements(fs, fm, mcon, law, scr, dt, last) != 0:
+            return 1
+        fs.acc[A_STEPS] += 1.0
+    return _all_finite(fs.x, fs.acc)
+
+
+# --------------------------------------------------------------------------------------------
+# Python-level API
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass
+class Supports3D:
+    """Per-node, per-dof supports: ``fixed`` (Nn, 3) int8 (1: v_d = 0), ``contact`` (Nn,) int8
+    (1: compression-only contact with x_3 = 0, the unattached foundation); ``attachment`` names
+    the foundation's kind for the outputs."""
+
+    fixed: np.ndarray
+    contact: np.ndarray
+    attachment: str = "free"
+
+    @classmethod
+    def free(cls, n_nodes: int) -> "Supports3D":
+        return cls(np.zeros((n_nodes, 3), dtype=np.int8), np.zeros(n_nodes, dtype=np.int8))
+
+    def hold(self, nodes, dofs=(0, 1, 2)) -> "Supports3D":
+        """Hold the dofs ``dofs`` (0, 1, 2: u_1, u_2, u_3) of ``nodes``; returns self."""
+        nodes = np.asarray(nodes, dtype=np.int64)
+        for d in np.atleast_1d(dofs):
+            if d not in (0, 1, 2):
+                raise SandslugError(f"dof = {d!r}; valid: 0, 1, 2 (u_1, u_2, u_3)", "supports")
+            self.fixed[nodes, int(d)] = 1
+        return self
+
+
+def plate_supports(mesh: Mesh3D, edge: str = "clamped", foundation: str | None = None) -> Supports3D:
+    """The symmetry planes (u_1 = 0 on x_1 = 0, u_2 = 0 on x_2 = 0 of a half or quarter model),
+    then the edge: ``"clamped"`` (every dof of the rim's nodes held), ``"simple"`` (u_3 of the
+    rim's nodes, the in-plane dofs of its mid-thickness nodes: a pin on the mid-plane that lets
+    the edge rotate), ``"free"``; and ``foundation`` ``"attached"`` (u_3 = 0 on x_3 = 0),
+    ``"unattached"`` (compression-only x_3 ≥ 0) or None."""
+    s = Supports3D.free(mesh.n_nodes)
+    s.hold(mesh.sym_x, 0)
+    s.hold(mesh.sym_y, 1)
+    if edge == "clamped":
+        s.hold(mesh.rim, (0, 1, 2))
+    elif edge == "simple":
+        s.hold(mesh.rim, 2)
+        zmid = 0.5 * mesh.height
+        lev = int(np.argmin(np.abs(mesh.levels - zmid)))
+        mid = mesh.rim[(mesh.rim >= lev * mesh.n_plan) & (mesh.rim < (lev + 1) * mesh.n_plan)]
+        s.hold(mid, (0, 1))
+    elif edge != "free":
+        raise SandslugError(f"edge = {edge!r}; valid: clamped, simple, free", "support")
+    s.attachment = edge
+    if foundation == "attached":
+        s.hold(mesh.bottom, 2)
+        s.attachment = "attached"
+    elif foundation == "unattached":
+        s.contact[mesh.bottom] = 1
+        s.attachment = "unattached"
+    elif foundation is not None:
+        raise SandslugError(f"attachment = {foundation!r}; valid: attached, unattached",
+                            "attachment")
+    return s
+
+
+@dataclass
+class FE3Model:
+    mesh: Mesh3D
+    materials: list
+    supports: Supports3D
+    mtab: np.ndarray = field(init=False)
+
+    def __post_init__(self):
+        self.mtab = M.table(self.materials)
+        if self.mesh.mat.max() >= len(self.materials) or self.mesh.mat.min() < 0:
+            raise SandslugError("mesh material ids do not match the material list", "materials")
+        self._csr = self.mesh.node_csr()
+
+    def arrays(self) -> FE3ModelArrays:
+        s = self.supports
+        return FE3ModelArrays(self.mesh.hexes, self.mesh.mat, self.mtab, s.fixed, s.contact,
+                              *self._csr)
+
+
+@dataclass
+class FE3State:
+    x: np.ndarray
+    v: np.ndarray
+    m: np.ndarray
+    f_int: np.ndarray
+    sig: np.ndarray
+    hist: np.ndarray
+    vol0: np.ndarray
+    acc: np.ndarray
+    x0: np.ndarray
+    t: float = 0.0
+    n_steps: int = 0
+
+    def arrays(self) -> FE3Arrays:
+        return FE3Arrays(self.x, self.v, self.m, self.f_int, self.sig, self.hist, self.vol0,
+                         self.acc)
+
+    @property
+    def eps_p_eq(self) -> np.ndarray:
+        """An equivalent plastic strain per point: J2's ε̄^p where it is one, else
+        √(2/3 ε^p:ε^p) of the plastic strain (the foam)."""
+        e = self.hist[:, :6]
+        return np.maximum(self.hist[:, 6], np.sqrt(2.0 / 3.0 * (
+            (e[:, :3] ** 2).sum(axis=1) + 0.5 * (e[:, 3:] ** 2).sum(axis=1))))
+
+
+def init_state(model: FE3Model) -> FE3State:
+    mesh = model.mesh
+    vol = np.empty(mesh.n_points)
+    point_volumes(np.ascontiguousarray(mesh.x), mesh.hexes, vol)
+    if np.any(vol <= 0):
+        raise SandslugError("mesh has non-positive hex volumes", "mesh")
+    m = np.zeros(mesh.n_nodes)
+    rho = np.repeat(model.mtab[mesh.mat, RHO], 8)
+    # row-sum lumping: each Gauss point's ρ V_g to the nodes by N_I there (exact mass; ⅛ each on
+    # a parallelepiped)
+    m_h = (rho * vol).reshape(-1, 8).sum(axis=1) / 8.0
+    np.add.at(m, mesh.hexes.reshape(-1), np.repeat(m_h, 8))
+    nn, npt = mesh.n_nodes, mesh.n_points
+    acc = np.zeros(N_ACC)
+    acc[A_BAD] = -1.0
+    return FE3State(x=mesh.x.copy(), v=np.zeros((nn, 3)), m=m, f_int=np.zeros((nn, 3)),
+                    sig=np.zeros((npt, 6)), hist=np.zeros((npt, N_HIST3)), vol0=vol, acc=acc,
+                    x0=mesh.x.copy())
+
+
+def stable_dt(model: FE3Model, state: FE3State | None = None, compressed: bool = True) -> float:
+    """min over hexes of DT_FACTOR V/(largest face)/c_p (hex.hex_critical_dt); ``compressed``:
+    foam hexes taken crushed to ε_D + 0.05 (as the 2D solver's stable_dt)."""
+    mesh, mtab = model.mesh, model.mtab
+    x = mesh.x if state is None else state.x
+    vol0 = state.vol0 if state is not None else None
+    if vol0 is None:
+        vol0 = np.empty(mesh.n_points)
+        point_volumes(np.ascontiguousarray(mesh.x), mesh.hexes, vol0)
+    fs = 0.0
+    if compressed:
+        foam_rows = mtab[mtab[:, M.KIND] == M.FOAM]
+        if len(foam_rows):
+            fs = min(0.95, 1.0 - math.exp(-float(foam_rows[:, M.EPS_D].max())) + 0.05)
+    return float(hex_critical_dt(np.ascontiguousarray(x), mesh.hexes, mesh.mat, mtab, vol0, fs))
+
+
+_ZEROS: dict = {}
+
+
+def step(model: FE3Model, state: FE3State, dt: float, f_ext: np.ndarray | None = None,
+         n: int = 1) -> None:
+    """Advance ``n`` steps of ``dt`` with external nodal forces ``f_ext`` (Nn, 3) held fixed;
+    :class:`BlowUpError` on NaN or an inverted hex."""
+    if f_ext is None:
+        f_ext = _ZEROS.get(state.x.shape)
+        if f_ext is None:
+            f_ext = _ZEROS.setdefault(state.x.shape, np.zeros(state.x.shape))
+    rc = advance3(state.arrays(), model.arrays(), f_ext, float(dt), int(n))
+    done = int(round(state.acc[A_STEPS])) - state.n_steps
+    state.n_steps += done
+    state.t += done * dt
+    if rc != 0:
+        bad = int(state.acc[A_BAD])
+        if bad >= 0:
+            c = state.x[model.mesh.hexes[bad]].mean(axis=0)
+            raise BlowUpError(f"FE hex {bad} inverted (J <= 0) at x = ({c[0]:.6g}, {c[1]:.6g}, "
+                              f"{c[2]:.6g}) m, t = {state.t:.6g} s (dt = {dt:.3g} s)")
+        raise BlowUpError(f"FE solution is NaN/inf at node {-bad - 2}, t = {state.t:.6g} s")
+
+
+def kinetic_energy(state: FE3State) -> float:
+    return 0.5 * float(np.sum(state.m[:, None] * state.v ** 2))
+
+
+def momentum(state: FE3State) -> np.ndarray:
+    return (state.m[:, None] * state.v).sum(axis=0)
+
+
+def energies(state: FE3State) -> dict:
+    """The energy balance at t_n, the start of the last step (as :func:`sandslug.fe.solver.energies`):
+    kinetic + elastic + plastic + viscous + contact_loss = external_work."""
+    a = state.acc
+    if state.n_steps == 0:
+        return dict.fromkeys(("kinetic", "elastic", "plastic", "viscous", "contact_loss",
+                              "external_work", "internal_work"), 0.0)
+    return {
+        "kinetic": float(a[A_KE_N]), "elastic": float(a[A_EEL_N]),
+        "plastic": float(a[A_D_PLASTIC] - a[A_L_DPL]),
+        "viscous": float(a[A_D_VISCOUS] - a[A_L_DVI]),
+        "contact_loss": float(a[A_D_CONTACT] - a[A_T_DCON]),
+        "external_work": float(a[A_W_EXT] - a[A_T_WEXT]),
+        "internal_work": float(a[A_W_INT] - a[A_T_WINT]),
+    }
+
+
+def checkpoint_arrays(state: FE3State) -> dict:
+    return {k: getattr(state, k) for k in CHECKPOINT_ARRAYS}
+
+
+def restore_arrays(state: FE3State, saved) -> None:
+    for k in CHECKPOINT_ARRAYS:
+        if k not in saved or np.shape(saved[k]) != getattr(state, k).shape:
+            raise SandslugError(f"the checkpoint's FE array {k!r} is missing or does not fit "
+                                "this model: start the run afresh", "checkpoint")
+    for k in CHECKPOINT_ARRAYS:
+        setattr(state, k, np.array(saved[k]))
