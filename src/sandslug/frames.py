@@ -29,7 +29,7 @@ def _write_vtu(path: Path, points: np.ndarray, cells, point_data: dict, cell_dat
     import meshio
 
     pts = np.zeros((len(points), 3))
-    pts[:, :2] = points
+    pts[:, :points.shape[1]] = points
     mesh = meshio.Mesh(pts, cells, point_data=point_data, cell_data=cell_data)
     with atomic_path(path, suffix=".vtu") as tmp:
         meshio.write(tmp, mesh, file_format="vtu")
@@ -100,14 +100,14 @@ class FrameWriter:
             pdata = {}
             if fr.node_v is not None:
                 nv = np.zeros((len(fr.nodes), 3))
-                nv[:, :2] = fr.node_v
+                nv[:, :fr.node_v.shape[1]] = fr.node_v
                 pdata["velocity"] = nv
             cdata = {k2: [np.asarray(v)] for k2, v in fr.cell_data.items()}
             ref = self.reference
             kind, conn = fr.cells()
             if ref is not None and ref[0].shape == fr.nodes.shape and len(ref[1]) == len(conn):
                 u = np.zeros((len(fr.nodes), 3))
-                u[:, :2] = fr.nodes - ref[0]
+                u[:, :fr.nodes.shape[1]] = fr.nodes - ref[0]
                 pdata["displacement"] = u
                 cdata["material"] = [ref[1]]
             _write_vtu(self.dir / name, fr.nodes, [(kind, conn)], pdata, cdata)
@@ -116,7 +116,7 @@ class FrameWriter:
             self.files.append(self.dir / name)
         if self.png:
             p = self.dir / f"frame_{k:04d}.png"
-            snapshot_png(fr, p, self.time_unit)
+            snapshot_png(fr.picture or fr, p, self.time_unit)
             self.files.append(p)
 
 

@@ -29,9 +29,13 @@ class Frame:
     triangles: Optional[np.ndarray] = None  # (Ne, 3) int
     cell_data: dict = field(default_factory=dict)  # name -> (Ne,) or (Ne, k) arrays
     quads: Optional[np.ndarray] = None  # (Nq, 4) int, a quadrilateral mesh (then no triangles)
+    hexes: Optional[np.ndarray] = None  # (Nh, 8) int, a 3D hexahedral mesh (nodes (Nn, 3))
+    picture: Optional["Frame"] = None  # a 2D frame to draw instead (a 3D mesh's section)
 
     def cells(self) -> tuple[str, np.ndarray]:
         """(VTK cell type, connectivity) of the structure's mesh."""
+        if self.hexes is not None:
+            return "hexahedron", np.asarray(self.hexes)
         if self.quads is not None:
             return "quad", np.asarray(self.quads)
         return "triangle", np.asarray(self.triangles)

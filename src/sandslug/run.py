@@ -23,6 +23,7 @@ def run(spec: Spec, progress: Progress = None, out=None, frame_sink=None,
     """Run ``spec``. ``out``: the run's folder (coupled runs keep their checkpoints there);
     ``frame_sink(frame, k)``: receives snapshots as they are taken; ``resume``: a checkpoint
     (``{"state", "history", "meta"}``) to continue from."""
+    spec.target.require_load(spec.run.load)
     check_run(spec)
     if spec.run.load == "pulse":
         require_structure(spec.target, "[run].load = 'pulse'", "load")

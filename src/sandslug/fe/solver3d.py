@@ -52,6 +52,9 @@ A_L_DVI = 19
 N_ACC = 24
 
 CHECKPOINT_ARRAYS = ("x", "v", "f_int", "sig", "hist", "acc")
+# below this many hexes :func:`step` runs on one thread (the results are the same bits either way;
+# benchmarks/fe3d.py measures the threads' gain)
+PARALLEL_MIN_HEXES = 2000
 
 
 class FE3Arrays(NamedTuple):
@@ -386,7 +389,13 @@ def step(model: FE3Model, state: FE3State, dt: float, f_ext: np.ndarray | None =
         f_ext = _ZEROS.get(state.x.shape)
         if f_ext is None:
             f_ext = _ZEROS.setdefault(state.x.shape, np.zeros(state.x.shape))
-    rc = advance3(state.arrays(), model.arrays(), f_ext, float(dt), int(n))
+    threads = nb.get_num_threads()
+    if model.mesh.n_elements < PARALLEL_MIN_HEXES and threads > 1:
+        nb.set_num_threads(1)  # a small mesh: the threads' barriers cost more than they give
+    try:
+        rc = advance3(state.arrays(), model.arrays(), f_ext, float(dt), int(n))
+    finally:
+        nb.set_num_threads(threads)
     done = int(round(state.acc[A_STEPS])) - state.n_steps
     state.n_steps += done
     state.t += done * dt

@@ -88,6 +88,10 @@ def run_impulse(spec, progress: Progress = None, out=None, frame_sink=None,
     """The ``load = "impulse"`` scenario of ``spec`` (see the module docstring)."""
     from ..driver import run_spec_stepper
 
+    if spec.target.dimension == 3:
+        from .impulse3d import run_impulse_3d
+
+        return run_impulse_3d(spec, progress, out, frame_sink, resume)
     model = build_model(spec)
     st = ImpulseStepper(spec, model)
     t_end = end_time(spec, "impulse", model)

@@ -114,6 +114,7 @@ class Target(Section):
     kind: str  # each kind: Literal["<kind>"] = "<kind>" (the union's discriminator)
     has_structure: ClassVar[bool] = False  # an FE structure: pulse loads and coupled runs
     has_regimes: ClassVar[bool] = True  # a core on a foundation: the regimes I–IV of Fig. 5
+    dimension: ClassVar[int] = 2  # 3: a 3D structure (scenarios/impulse3d.py runs its impulse)
 
     # --- what the outputs need -------------------------------------------------------------
     def scales(self, sand) -> Scales:
@@ -143,6 +144,10 @@ class Target(Section):
     def default_t_end(self, sand, load: str, model=None) -> float:
         """The end time of a run with no ``run.t_end_bar`` (s)."""
         raise NotImplementedError
+
+    def require_load(self, load: str) -> None:
+        """Refuse (one-line SandslugError) a ``run.load`` this kind cannot take; default: any."""
+        return None
 
     def override(self, key: str, value) -> dict:
         """The ``[target]`` overrides that set ``key`` (a kind may clear an alternative key)."""
