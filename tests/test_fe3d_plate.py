@@ -8,7 +8,6 @@ import math
 import numpy as np
 import pytest
 
-from sandslug.deflection import ringing_frequency
 from sandslug.fe import materials as M
 from sandslug.fe import solver3d as S3
 from sandslug.fe.mesh import Layer
@@ -16,6 +15,35 @@ from sandslug.fe.mesh3d import plate_mesh
 from sandslug.lumped import plates as LP
 
 E, NU, RHO, H = 210e9, 0.3, 8000.0, 5e-3
+
+
+def fit_frequency(t, w, modes=3):
+    """f_1 (Hz) of w(t) = Σ_k a_k sin(2π f_k t), the free vibration of a plate started from rest
+    at w = 0 by a uniform velocity (modal superposition: no cosine or constant terms), by least
+    squares from the spectrum's peaks; the fundamental is the lowest f_k with a_k of the largest
+    mode's sign and at least 1/4 of its size. Crossings of the mean (deflection.ringing_frequency)
+    are misled by the higher modes of a coarse square plate."""
+    from scipy.optimize import least_squares
+
+    t = np.asarray(t, float)
+    w = np.asarray(w, float)
+    n = 16 * len(t)
+    spec = np.abs(np.fft.rfft(w - w.mean(), n))
+    freq = np.fft.rfftfreq(n, t[1] - t[0])
+    peaks = [i for i in range(1, len(spec) - 1) if spec[i] >= spec[i - 1] and spec[i] > spec[i + 1]]
+    peaks = sorted(peaks, key=lambda i: -spec[i])[:modes]
+    f0 = np.array(sorted(freq[i] for i in peaks))
+
+    def model(p):
+        k = len(f0)
+        return sum(p[k + j] * np.sin(2 * np.pi * p[j] * t) for j in range(k)) - w
+
+    amp = np.full(len(f0), np.abs(w).max())
+    r = least_squares(model, np.concatenate([f0, amp]), x_scale="jac")
+    k = len(f0)
+    f, a = r.x[:k], r.x[k:]
+    big = np.abs(a) >= 0.25 * np.abs(a).max()
+    return float(f[big].min())
 
 
 def ring(shape, size, rows, plan, periods=2.5, v0=0.1, symmetry="quarter"):
@@ -40,7 +68,7 @@ def ring(shape, size, rows, plan, periods=2.5, v0=0.1, symmetry="quarter"):
         ws.append(st.x0[centre, 2] - st.x[centre, 2])
         en = S3.energies(st)
         err = max(err, abs(en["kinetic"] + en["elastic"] - E0) / E0)
-    return ringing_frequency(ts, ws), f_ref, err
+    return fit_frequency(ts, ws), f_ref, err
 
 
 def test_clamped_circular_plate_rings_at_plate_theory_frequency():
@@ -130,3 +158,26 @@ def test_3d_plate_refuses_sand_loads(cli, tmp_path):
             "--out", tmp_path / "x")
     assert r.returncode == 2
     assert "3D sand coupling" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_buffer_plate_3d_face_crushes_the_core_onto_the_foundation():
+    """The 3D buffer plate: a 1 mm face at 50 m/s on 10 mm of alporas-230 on an unattached
+    foundation: the core crushes (its plastic strain through the thickness), the foundation takes
+    the momentum the plate loses (exactly), and the crush is in x_3 only (the foam's axis)."""
+    from sandslug import spec as SP
+    from sandslug.scenarios.impulse3d import Impulse3DStepper
+
+    sp = SP.spec_from_dict({"target": {"kind": "buffer-plate-3d", "radius": 0.02,
+                                       "initial_velocity": 50.0, "core_layers": 6,
+                                       "plan_size": 2.5e-3},
+                            "run": {"load": "impulse", "t_end": 1e-4}})
+    model = sp.target.build_model(sp.sand)
+    st = Impulse3DStepper(sp, model)
+    st.advance(10 ** 9, 1e-4)
+    row = st.sample()
+    assert row["momentum_error"] < 1e-10
+    assert row["I_t"] > 0.05 * sp.target.scales(sp.sand).I0
+    assert row["eps_c"] > 0.02
+    core = model.mesh.point_mat == 1
+    assert st.fe.hist[core, 2].min() < -0.02  # crushed through the thickness
+    assert np.abs(st.fe.hist[core, :2]).max() < 0.1 * np.abs(st.fe.hist[core, 2]).max()
