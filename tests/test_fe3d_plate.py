@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pytest
 
+from sandslug.deflection import ringing_frequency
 from sandslug.fe import materials as M
 from sandslug.fe import solver3d as S3
 from sandslug.fe.mesh import Layer
@@ -46,7 +47,7 @@ def fit_frequency(t, w, modes=3):
     return float(f[big].min())
 
 
-def ring(shape, size, rows, plan, periods=2.5, v0=0.1, symmetry="quarter"):
+def ring(shape, size, rows, plan, periods=8.0, v0=0.1, symmetry="quarter"):
     """(f measured, f plate theory, energy error) of a clamped elastic plate from a uniform
     v_3 = −v0 (the axisymmetric/symmetric first mode dominates)."""
     mesh = plate_mesh(shape, size, [Layer(H, rows, 0)], plan, symmetry)
@@ -57,7 +58,7 @@ def ring(shape, size, rows, plan, periods=2.5, v0=0.1, symmetry="quarter"):
     f_ref = LP.clamped_frequency(shape, LP.flexural_rigidity(E, NU, H), RHO * H, size)
     dt = 0.9 * S3.stable_dt(model)
     n = int(periods / f_ref / dt)
-    samples = 150
+    samples = int(60 * periods)
     per = max(1, n // samples)
     centre = np.flatnonzero((np.hypot(mesh.x[:, 0], mesh.x[:, 1]) < 1e-12) & (mesh.x[:, 2] == 0))[0]
     E0 = S3.kinetic_energy(st)
@@ -68,6 +69,7 @@ def ring(shape, size, rows, plan, periods=2.5, v0=0.1, symmetry="quarter"):
         ws.append(st.x0[centre, 2] - st.x[centre, 2])
         en = S3.energies(st)
         err = max(err, abs(en["kinetic"] + en["elastic"] - E0) / E0)
+    ring.last = (ringing_frequency(ts, ws), np.array([ts, ws]))
     return fit_frequency(ts, ws), f_ref, err
 
 

@@ -22,8 +22,15 @@ rigid motion at any point. At Gauss point g the element uses
   ξ_a along a, vanishes there, so thin plates bend without shear locking whatever the element's
   aspect, while twist and the hourglass patterns keep their energy: only the six rigid modes are
   free, tests/test_fe3d_element.py);
-* D = J_g^{−T} d̄ J_g^{−1} in Cartesian axes, then its dilatation replaced by the centre's
-  (mean dilatation, Hughes 1980): D̄ = dev D + ⅓ tr D_c I, free of volumetric locking.
+* D = J_g^{−T} d̄ J_g^{−1} in Cartesian axes, its dilatation replaced by that on the element's
+  thickness line, D̄ = dev D + ⅓ tr D(0, 0, ζ_g) I (no in-plane volumetric constraint, the
+  through-thickness variation of a bending strain kept);
+* an enhanced thickness strain Δα ζ n⊗n (n the thickness direction g_ζ/|g_ζ|), one parameter per
+  hex set each step so that the trial stresses satisfy Σ_g ζ_g V_g σ_nn = 0 (the orthogonality of
+  enhanced assumed strains, Simo & Rifai 1990, solved explicitly with the elastic stiffness): a
+  trilinear u_3 has no ζ² term, so without it the thickness strain cannot follow the Poisson (or
+  plastic, isochoric) contraction of bending, which then locks (+2.7 % on the frequency of
+  2 rows elastic, far more in a plastic hinge).
 
 The rate form is the 2D loop's: L on the mid-step configuration x − (dt/2) v, each point's stress
 rotated by the Hughes–Winget increment of the centre's spin (objective), the isotropic elastic
@@ -313,7 +320,42 @@ def hex_trial(w, sig, T, h, dt, lam, mu, vol):
                        deriv(w, CN, 2, xi, eta, zeta))[0]
         vol[o] = 0.5 * (detm + detn)
         ok = ok and detm > 0.0 and detn > 0.0
+    enhance_thickness_strain(w, T, h, vol, lam, mu)
     return ok
+
+
+@nb.njit(cache=True, error_model="numpy")
+def enhance_thickness_strain(w, T, h, vol, lam, mu):
+    """The enhanced thickness strain (module docstring): Δε += Δα ζ n⊗n at every point, n the
+    unit thickness direction g_ζ/|g_ζ| at the centre, Δα such that Σ_g ζ_g V_g σ_nn,g = 0 with
+    the elastic stiffness (an explicit EAS: the residual a plastic return leaves is taken up in
+    the next step)."""
+    n0, n1, n2 = deriv(w, CM, 2, 0.0, 0.0, 0.0)
+    nn = 1.0 / math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
+    n0 *= nn
+    n1 *= nn
+    n2 *= nn
+    s1 = 0.0
+    s2 = 0.0
+    for g in range(8):
+        z = G if ZETA_N[g] > 0 else -G
+        o = 8 * h + g
+        snn = (n0 * n0 * T[o, 0] + n1 * n1 * T[o, 1] + n2 * n2 * T[o, 2]
+               + 2.0 * (n1 * n2 * T[o, 3] + n0 * n2 * T[o, 4] + n0 * n1 * T[o, 5]))
+        s1 += z * vol[o] * snn
+        s2 += z * z * vol[o]
+    da = -s1 / (s2 * (lam + 2.0 * mu))
+    for g in range(8):
+        a = da * (G if ZETA_N[g] > 0 else -G)
+        o = 8 * h + g
+        la = lam * a
+        ma = 2.0 * mu * a
+        T[o, 0] += la + ma * n0 * n0
+        T[o, 1] += la + ma * n1 * n1
+        T[o, 2] += la + ma * n2 * n2
+        T[o, 3] += ma * n1 * n2
+        T[o, 4] += ma * n0 * n2
+        T[o, 5] += ma * n0 * n1
 
 
 @nb.njit(cache=True, error_model="numpy")
