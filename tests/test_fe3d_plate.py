@@ -80,7 +80,7 @@ def test_clamped_circular_plate_rings_at_plate_theory_frequency():
 
 
 def test_clamped_square_plate_rings_at_plate_theory_frequency():
-    f, f_ref, err = ring("square", 0.2, 2, 12.5e-3)
+    f, f_ref, err = ring("square", 0.2, 2, 10e-3)
     assert f == pytest.approx(f_ref, rel=0.03)
 
 
@@ -101,7 +101,9 @@ def test_jones_circular_plate_closed_form():
         assert j.W_insc / H == pytest.approx(math.sqrt(1 + 2 * lam / (3 * 0.618)) - 1, rel=1e-12)
 
 
-def impulsive(V0, rows=4, plan=5e-3, t_end=2.0e-3):
+def impulsive(V0, rows=4, plan=5e-3, t_end=2.5e-3):
+    """(w_final: the mean deflection of the back face's centre over the last quarter, w_max,
+    momentum error, energy balance error, plastic work / K_0) of the clamped J2 plate."""
     mesh = plate_mesh("circular", 0.1, [Layer(H, rows, 0)], plan, "quarter")
     model = S3.FE3Model(mesh, [M.j2(RHO, E, NU, 300e6)], S3.plate_supports(mesh, "clamped"))
     st = S3.init_state(model)
@@ -112,30 +114,37 @@ def impulsive(V0, rows=4, plan=5e-3, t_end=2.0e-3):
     dt = 0.5 * S3.stable_dt(model)
     centre = np.flatnonzero((np.hypot(mesh.x[:, 0], mesh.x[:, 1]) < 1e-12) & (mesh.x[:, 2] == 0))[0]
     n = int(t_end / dt)
-    tail = []
-    for k in range(40):
-        S3.step(model, st, dt, None, n // 40)
-        if k >= 30:
-            tail.append(st.x0[centre, 2] - st.x[centre, 2])
+    tail, w_max = [], 0.0
+    for k in range(80):
+        S3.step(model, st, dt, None, n // 80)
+        w = st.x0[centre, 2] - st.x[centre, 2]
+        w_max = max(w_max, w)
+        if k >= 60:
+            tail.append(w)
     P = -float(np.dot(st.m, st.v[:, 2]))
     mom = abs(P + st.acc[S3.A_J + 2] - P0) / P0
     en = S3.energies(st)
     bal = (en["kinetic"] + en["elastic"] + en["plastic"] + en["viscous"] - K0) / K0
-    return float(np.mean(tail)), mom, bal, en["plastic"] / K0
+    return float(np.mean(tail)), w_max, mom, bal, en["plastic"] / K0
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("V0", [20.0, 50.0, 100.0])
 def test_impulsive_clamped_circular_plate_inside_jones_band(V0):
-    w, mom, bal, plastic = impulsive(V0)
+    """w_final between Jones' circumscribing and inscribing bounds, less the elastic recovery
+    O(1/E_r), E_r = ρV_0²E/σ_0² the kinetic over the elastic energy at σ_0 (7.5 at 20 m/s); the
+    peak w_max inside the band itself."""
+    w, w_max, mom, bal, plastic = impulsive(V0)
     j = LP.monolithic(RHO, V0, 0.1, H, 300e6)
-    assert j.W_circ < w < j.W_insc * 1.05
+    E_r = RHO * V0 ** 2 * E / 300e6 ** 2
+    assert j.W_circ * (1.0 - 1.0 / E_r) < w < j.W_insc
+    assert j.W_circ < w_max < j.W_insc
     assert mom < 1e-10
     assert abs(bal) < 0.01
 
 
 def test_impulsive_plate_coarse_momentum_and_energy():
-    w, mom, bal, plastic = impulsive(50.0, rows=2, plan=12.5e-3, t_end=0.6e-3)
+    w, w_max, mom, bal, plastic = impulsive(50.0, rows=2, plan=12.5e-3, t_end=0.6e-3)
     assert mom < 1e-10
     assert abs(bal) < 0.01
     assert plastic > 0.5  # most of the impulse's energy is plastic work by then
