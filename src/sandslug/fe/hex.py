@@ -48,7 +48,7 @@ import numba as nb
 import numpy as np
 
 from .constitutive.layout import E, K_LAM, K_MU, KIND, NU, RHO
-from .laws3d import FOAM_ID, law_return3, returns
+from .laws3d import FOAM_ID, returns
 
 G = 1.0 / math.sqrt(3.0)
 # node signs (ξ_I, η_I, ζ_I)
@@ -586,5 +586,3 @@ def face_area(x, hexes, h, f):
     return 0.5 * math.sqrt((p1 * q2 - p2 * q1) ** 2 + (p2 * q0 - p0 * q2) ** 2
                            + (p0 * q1 - p1 * q0) ** 2)
 
-
-_ = law_return3  # re-exported for the tests
