@@ -3,7 +3,7 @@
     python benchmarks/fe3d.py [--json] [--steps N] [--repeats R] [--threads N] [--plan H]
 
 The `plate-impulse-3d` plate (clamped circular steel, R = 100 mm, H = 5 mm, 4 hexes through the
-thickness, plan elements ``--plan`` m, quarter model; J2 at σ_y = 300 MPa, V_0 = 50 m/s so that
+thickness, plan elements ``--plan`` m (default 3.5 mm: 2700 hexes, above the serial threshold solver3d.PARALLEL_MIN_HEXES), quarter model; J2 at σ_y = 300 MPa, V_0 = 50 m/s so that
 it yields) advances ``--steps`` steps in a child process per thread count, alternating
 1, N, 1, N … ``--repeats`` times (the machine may be shared: the range is reported, not only the
 best). Each child compiles (cached), warms up, then times its steps. The last stdout line is
@@ -46,10 +46,10 @@ def child(threads: int, steps: int, plan: float) -> dict:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true")
-    ap.add_argument("--steps", type=int, default=200)
+    ap.add_argument("--steps", type=int, default=100)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--threads", type=int, default=2)
-    ap.add_argument("--plan", type=float, default=5e-3)
+    ap.add_argument("--plan", type=float, default=3.5e-3)  # > solver3d.PARALLEL_MIN_HEXES hexes
     a = ap.parse_args(argv)
     ns: dict = {1: [], a.threads: []}
     hexes = 0
