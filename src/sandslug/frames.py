@@ -74,7 +74,7 @@ class FrameWriter:
             pdata = {}
             if fr.node_v is not None:
                 nv = np.zeros((len(fr.nodes), 3))
-                nv[:, :2] = fr.node_v
+                nv[:, :fr.node_v.shape[1]] = fr.node_v
                 pdata["velocity"] = nv
             cdata = {k2: [np.asarray(v)] for k2, v in fr.cell_data.items()}
             kind, conn = fr.cells()
@@ -90,7 +90,7 @@ class FrameWriter:
             self.files.append(self.dir / name)
         if self.png:
             p = self.dir / f"frame_{k:04d}.png"
-            snapshot_png(fr, p, self.time_unit)
+            snapshot_png(fr.picture or fr, p, self.time_unit)
             self.files.append(p)
 
 
