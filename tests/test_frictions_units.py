@@ -158,7 +158,7 @@ def _rows(f=6000.0, w_p=0.012, amp=2e-4, t_end=3e-3, plastic=lambda t: 1e5, n=30
 
 
 def _stop(rows, t_min=4e-4):
-    from sandslug.scenarios.targets.beam import Settled
+    from sandslug.targets.beam import Settled
 
     s = Settled(1e-3, t_min)
     for r in rows:
@@ -169,7 +169,7 @@ def _stop(rows, t_min=4e-4):
 
 
 def test_a_beam_settles_when_its_ringing_mean_holds_and_plasticity_stopped():
-    from sandslug.scenarios.targets.beam import LATE, SETTLE_PERIODS
+    from sandslug.targets.beam import LATE, SETTLE_PERIODS
 
     t = _stop(_rows())
     assert t is not None

@@ -154,7 +154,7 @@ def _estimate(spec, stop_at=None):
         stop_at("elements", n_e, (cols, rows, ls))
         stop_at("memory", mem, None)
     from .scenarios.rigid import default_dt
-    from .scenarios.targets import end_time
+    from .scenarios.model import end_time
 
     if run.dt is not None:
         dt = run.dt
@@ -163,7 +163,7 @@ def _estimate(spec, stop_at=None):
         if run.load == "sand":
             dt = min(dt, default_dt(spec)[0])
     try:
-        t_end = end_time(spec, "sand" if run.load == "sand" else run.load, model)
+        t_end = end_time(spec, "sand" if run.load == "sand" else run.load)
     except (SandslugError, ValueError, ZeroDivisionError, TypeError):
         t_end = None
     n_steps = None if t_end is None or not math.isfinite(dt) else int(math.ceil(t_end / dt))

@@ -31,6 +31,9 @@ class Frame:
     quads: Optional[np.ndarray] = None  # (Nq, 4) int, a quadrilateral mesh (then no triangles)
     hexes: Optional[np.ndarray] = None  # (Nh, 8) int, a 3D hexahedral mesh (nodes (Nn, 3))
     picture: Optional["Frame"] = None  # a 2D frame to draw instead (a 3D mesh's section)
+    # the structure the scenario built: its undeformed nodes (Nn, 2 or 3) and a material id per cell
+    reference: Optional[np.ndarray] = None
+    cell_material: Optional[np.ndarray] = None
 
     def cells(self) -> tuple[str, np.ndarray]:
         """(VTK cell type, connectivity) of the structure's mesh."""

@@ -1,5 +1,5 @@
 """The impulse load on a 3D plate (``run.load = "impulse"``, target kinds of
-``scenarios/targets/plate3d.py``): no sand; the plate (or its front face) starts with the uniform
+``targets/plate3d.py``): no sand; the plate (or its front face) starts with the uniform
 velocity ``target.initial_velocity`` in −x_3 and deforms on its supports.
 
 The history, as the 2D beam's (:mod:`.impulse`), per unit plan area of the whole plate (the
@@ -142,7 +142,8 @@ class Impulse3DStepper:
         cell = {"eps_p": eq, "sigma_33": s[:, 2], "sigma_11": s[:, 0], "sigma_22": s[:, 1],
                 "eps_p_33": st.hist[:, 2].reshape(-1, 8).mean(axis=1)}
         fr = Frame(t=st.t, nodes=st.x.copy(), node_v=st.v.copy(), hexes=mesh.hexes.copy(),
-                   cell_data=cell)
+                   cell_data=cell, reference=mesh.x,
+                   cell_material=np.asarray(mesh.mat, dtype=np.int32))
         fr.picture = section_frame(self.model, st.x, {"eps_p": eq}, st.t)
         return fr
 
@@ -189,12 +190,12 @@ def run_impulse_3d(spec, progress: Progress = None, out=None, frame_sink=None,
                    resume: dict | None = None) -> SimResult:
     """The ``load = "impulse"`` scenario of a 3D plate (module docstring)."""
     from ..driver import run_spec_stepper
-    from .targets import end_time
+    from .model import end_time
 
     t = spec.target
     model = t.build_model(spec.sand)
     st = Impulse3DStepper(spec, model)
-    t_end = end_time(spec, "impulse", model)
+    t_end = end_time(spec, "impulse")
     res = run_spec_stepper(st, spec, t_end, spec.run.sample_interval(t_end, st.dt), progress,
                            out, frame_sink, resume)
     h = {k: np.asarray(v, dtype=float) for k, v in res.history.items()}

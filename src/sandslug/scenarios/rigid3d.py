@@ -22,7 +22,7 @@ from ..errors import BlowUpError, SpecError
 from ..result import Frame, Progress, SimResult
 from ..spec import Spec, with_overrides
 from .sand import contact_model, slug3_for
-from .targets import end_time
+from .model import end_time
 
 FACTOR = {"full": 1.0, "half": 2.0, "quarter": 4.0}
 N_RINGS = 24
@@ -94,7 +94,7 @@ def build_system(spec: Spec):
     box = sand.shape == "box"
     ly = sand.depth or sand.width
     centre = (0.5 * sand.width, 0.5 * ly, 0.0) if box else (0.0, 0.0, 0.0)
-    radius = getattr(target, "radius", math.inf)
+    radius = target.face_radius()
     sym = sand.model_symmetry
     s = SphereSystem(x=slug.x, v=slug.v, r=slug.r, m=slug.m, model=model, dt=dt,
                      planes=[Plane((0.0, 0.0, 1.0), 0.0, mu_w, radius, centre)],

@@ -32,14 +32,14 @@ from typing import ClassVar, Literal, Optional
 import numpy as np
 from pydantic import field_validator, model_validator
 
-from ... import params as P
-from ...errors import SandslugError
-from ...fe import materials as M
-from ...fe import solver3d as S3
-from ...fe.mesh import Layer
-from ...fe.mesh3d import plate_mesh
-from ...lumped import beams as B
-from ...lumped import plates as LP
+from .. import params as P
+from ..errors import SandslugError
+from ..fe import materials as M
+from ..fe import solver3d as S3
+from ..fe.mesh import Layer
+from ..fe.mesh3d import plate_mesh
+from ..lumped import beams as B
+from ..lumped import plates as LP
 from .base import Scales, at_least_one, fill_from_library, finite, non_negative, positive
 from .core import FoamCore
 from .structure import STEEL, StructureTarget

@@ -23,6 +23,10 @@ class RigidDiscTarget(Target):
     def _pos(cls, v):
         return positive(v)
 
+    def face_radius(self) -> float:
+        """``radius``."""
+        return self.radius
+
     def label(self) -> str:
         return f"rigid disc R = {self.radius * 1e3:g} mm"
 
