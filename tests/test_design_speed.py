@@ -52,10 +52,20 @@ def test_final_but_for_end_reads_the_judges_warnings():
     dens = "the core densified (eps_c_max = 0.8 >= 0.95 eps_D = 0.77): the answer depends on E_t"
     short = ("I_t_avg is the mean over 3 period(s) of the oscillation of I_t, fewer than the 10 "
              "of §3.3")
-    assert final_but_for_end({"complete": True, "warnings": [dens]})
-    assert final_but_for_end({"complete": False, "warnings": [end, dens]})
-    assert not final_but_for_end({"complete": False, "warnings": [end, short]})
-    assert not final_but_for_end({"complete": False, "status": "interrupted", "warnings": [end]})
+    codes = {end: "t_end_before_default", dens: "core_densified", short: "I_t_avg_few_periods"}
+
+    def summary(complete, *warnings, **extra):
+        return {"complete": complete, "warnings": list(warnings),
+                "warning_codes": [codes[w] for w in warnings], **extra}
+
+    # the decision reads the codes (issue 25 item 5), never the text
+    assert final_but_for_end(summary(True, dens))
+    assert final_but_for_end(summary(False, end, dens))
+    assert not final_but_for_end(summary(False, end, short))
+    assert not final_but_for_end(summary(False, end, status="interrupted"))
+    assert not final_but_for_end({"complete": False, "warnings": [end, dens]})  # no codes
+    assert final_but_for_end({"complete": False, "warnings": ["reworded"],
+                              "warning_codes": ["t_end_before_default"]})
 
 
 def test_scheduler_address_gives_the_local_cluster_search(tmp_path):

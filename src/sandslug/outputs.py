@@ -246,7 +246,9 @@ def results_with_units(spec: Spec, h: dict, summary: dict, lumped=None) -> dict:
         s["regime"], s["regime_events"] = regime, info
     beam, beam_warns = deflection_summary(h)
     s.update(beam)
-    if beam:  # a beam's support impulse per metre of depth (N s/m): per area × the slug's W
+    # a 2D beam's support impulse per metre of depth (N s/m): per area × the slug's W (a 3D
+    # plate gives its totals in N s instead)
+    if beam and target.dimension == 2:
         for k in ("I_t_max", "I_t_avg", "I_t_final"):
             s[f"{k}_per_depth"] = s[k] * target.loaded_width(sand, None)
     complete, warns = diagnostics.judge(h, s, expected(spec, lumped))

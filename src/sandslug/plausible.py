@@ -23,6 +23,9 @@ MAX_ELEMENTS = 1_000_000  # FE elements (run.max_elements lifts it)
 BYTES_PER_DISC = 1200  # state, neighbour pairs and contact history (dem/arrays.py), about
 BYTES_PER_ELEMENT = 1500  # nodes, Gauss-point history and work arrays (fe/arrays.py), about
 WORK_RATE = 1e7  # (disc + element)-steps per second of one core, about (benchmarks/)
+# a sphere-step and a hexahedron-step in units of a disc- or CST-step (benchmarks/dem3d.py:
+# 0.8-1 us a sphere-step; benchmarks/fe3d.py: 5-18 us a hex-step, loaded machine, 2026-12-22)
+SPHERE_COST = 20.0
 MAX_HOURS = 24.0  # a run estimated longer than this is refused (--force lifts it)
 MEMORY_FRACTION = 0.8  # of this machine's physical memory
 
@@ -60,10 +63,11 @@ class Estimate:
     n_steps: int | None
     memory: float
     hours: float | None
+    particles: str = "discs"  # "spheres" in 3D
 
     def line(self) -> str:
         """The one line ``simulate`` prints before it builds anything."""
-        parts = [f"{self.n_particles:,} discs", f"{self.n_elements:,} elements"]
+        parts = [f"{self.n_particles:,} {self.particles}", f"{self.n_elements:,} elements"]
         if self.n_steps is not None:
             parts.append(f"~{self.n_steps:,} steps")
         parts.append(f"~{_bytes(self.memory)}")
@@ -121,21 +125,6 @@ def machine_memory() -> float:
         return math.inf
 
 
-def _structure(spec):
-    """(elements, columns, rows, one-column model) of the target's mesh, without meshing it."""
-    from .fe import materials as M
-
-    t, sand = spec.target, spec.sand
-    one = t.build_model(sand, lateral_size=1e30)  # the same layers and rows, one column
-    width = one.mesh.width
-    ls = t.lateral_size if t.lateral_size is not None else t.default_lateral_size(sand)
-    cols = max(1, int(round(width / ls)))
-    rows = sum(ly.rows for ly in one.mesh.layers)
-    h = min(min(ly.thickness / ly.rows, ls) / M.p_wave_speed(one.mtab[ly.material])
-            for ly in one.mesh.layers)
-    return one.mesh.n_elements * cols, cols, rows, ls, one, 0.5 * h
-
-
 def estimate(spec) -> Estimate:
     """:class:`Estimate` of ``spec``'s run (counts first: they need nothing built)."""
     return _estimate(spec)[0]
@@ -146,12 +135,13 @@ def _estimate(spec, stop_at=None):
     n_p = particle_count(sand) if run.load == "sand" else 0
     if stop_at is not None:
         stop_at("particles", n_p, None)
-    n_e, cols, rows, ls, model, dt_fe = 0, 0, 0, None, None, math.inf
+    n_e, mesh, dt_fe = 0, None, math.inf
     if spec.target.has_structure:
-        n_e, cols, rows, ls, model, dt_fe = _structure(spec)
+        mesh = spec.target.mesh_estimate(sand)  # targets/structure.py: without meshing
+        n_e, dt_fe = mesh.n_elements, mesh.dt_fe
     mem = 2e7 + BYTES_PER_DISC * n_p + BYTES_PER_ELEMENT * n_e
     if stop_at is not None:
-        stop_at("elements", n_e, (cols, rows, ls))
+        stop_at("elements", n_e, mesh)
         stop_at("memory", mem, None)
     from .scenarios.rigid import default_dt
     from .scenarios.model import end_time
@@ -167,8 +157,11 @@ def _estimate(spec, stop_at=None):
     except (SandslugError, ValueError, ZeroDivisionError, TypeError):
         t_end = None
     n_steps = None if t_end is None or not math.isfinite(dt) else int(math.ceil(t_end / dt))
-    hours = None if n_steps is None else n_steps * (n_p + n_e) / WORK_RATE / 3600.0
-    return Estimate(n_p, n_e, n_steps, mem, hours), (cols, rows, ls)
+    work = n_p * (SPHERE_COST if sand.dimension == 3 and run.load == "sand" else 1.0)
+    work += n_e * (mesh.element_cost if mesh is not None else 1.0)
+    hours = None if n_steps is None else n_steps * work / WORK_RATE / 3600.0
+    kind = "spheres" if sand.dimension == 3 else "discs"
+    return Estimate(n_p, n_e, n_steps, mem, hours, kind), mesh
 
 
 def check_plausible(spec, force: bool = False) -> Estimate:
@@ -190,13 +183,10 @@ def check_plausible(spec, force: bool = False) -> Estimate:
                 f"sand.diameter = {sand.diameter:g} m give ~{n:,} {kind}, above run.max_particles "
                 f"= {max_p:,}" + lift.format(what="particles", n=n), "sand.height")
         if what == "elements" and n > max_e:
-            cols, rows, ls = extra
-            key = ("target.lateral_size" if spec.target.lateral_size is not None
-                   else "the target's thicknesses and rows")
             raise SandslugError(
-                f"{key} = {ls:g} m gives {cols:,} columns x {rows:,} rows, ~{n:,} elements, "
+                f"{extra.key} = {extra.size:g} m gives {extra.layout}, ~{n:,} elements, "
                 f"above run.max_elements = {max_e:,}" + lift.format(what="elements", n=n),
-                "target.lateral_size")
+                extra.key)
         if what == "memory" and n > mem_max:
             raise SandslugError(
                 f"this run needs ~{_bytes(n)} of memory, above {MEMORY_FRACTION:.0%} of this "
@@ -207,7 +197,8 @@ def check_plausible(spec, force: bool = False) -> Estimate:
     if not force and est.hours is not None and est.hours > MAX_HOURS:
         raise SandslugError(
             f"this run would take ~{_duration(est.hours)} ({est.n_steps:,} steps of "
-            f"{est.n_particles:,} discs and {est.n_elements:,} elements at ~{WORK_RATE:.0e} "
+            f"{est.n_particles:,} {est.particles} and {est.n_elements:,} elements at "
+            f"~{WORK_RATE:.0e} "
             f"per second; limit {MAX_HOURS:g} h): check run.t_end, run.dt and the dimensions "
             "(sand.height, target.lateral_size), or pass --force", "run")
     return est

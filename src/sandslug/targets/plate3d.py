@@ -42,11 +42,16 @@ from ..lumped import beams as B
 from ..lumped import plates as LP
 from .base import Scales, at_least_one, fill_from_library, finite, non_negative, positive
 from .core import FoamCore
-from .structure import STEEL, StructureTarget
+from .structure import STEEL, MeshEstimate, StructureTarget
 
 FOAM = 1  # material id of the core
 PLAN_PER_THICKNESS = 2.0  # default plan element size: this × the thinnest face row
 MIN_PLAN_DIVISIONS = 12  # at least R/this (or a/2/this)
+
+
+# a hexahedron-step's cost in CST-steps for the run's estimate (benchmarks/fe3d.py: 5-18 us a
+# hex-step against ~0.1 us a CST-step, loaded machine, 2026-12-22)
+HEX_COST = 100.0
 
 
 class Plate3D(FoamCore, StructureTarget):
@@ -117,7 +122,8 @@ class Plate3D(FoamCore, StructureTarget):
 
     @property
     def back_face(self) -> float:
-        return self.back_face_thickness if self.back_face_thickness is not None else self.face_thickness
+        b = self.back_face_thickness
+        return b if b is not None else self.face_thickness
 
     @property
     def size(self) -> float:
@@ -170,6 +176,21 @@ class Plate3D(FoamCore, StructureTarget):
         mesh = plate_mesh(self.shape, self.size, self.layers(), h, self.symmetry)
         sup = S3.plate_supports(mesh, self.edge(), self.foundation(attachment))
         return S3.FE3Model(mesh, self.materials(sand), sup)
+
+    def mesh_estimate(self, sand=None) -> MeshEstimate:
+        """Hexes ≈ (the model's plan area / plan_size²) × the rows through the thickness,
+        without meshing (the butterfly mesh's count to within its corner blocks)."""
+        h = self.plan_size or self.default_plan_size()
+        share = {"full": 1.0, "half": 0.5, "quarter": 0.25}[self.symmetry]
+        cells = max(1, int(round(share * self.plan_area / h**2)))
+        lys = self.layers()
+        rows = sum(ly.rows for ly in lys)
+        mats = self.materials(sand)
+        t = min(min(ly.thickness / ly.rows, h) / M.p_wave_speed(mats[ly.material].row)
+                for ly in lys)
+        key = "target.plan_size" if self.plan_size is not None else "the plate's thicknesses"
+        return MeshEstimate(cells * rows, key, h, f"{cells:,} cells x {rows:,} rows", 0.5 * t,
+                            HEX_COST)
 
     def supports(self, mesh, attachment: str | None = None):
         return S3.plate_supports(mesh, self.edge(), self.foundation(attachment))

@@ -7,7 +7,7 @@ stack from the foundation up) and, where it has more than the steel, :meth:`mate
 
 from __future__ import annotations
 
-from typing import ClassVar, Literal, Optional
+from typing import ClassVar, Literal, NamedTuple, Optional
 
 import numpy as np
 
@@ -26,6 +26,17 @@ DEFAULT_LATERAL_DIAMETERS = 5.0
 # periods of an attached structure's fundamental (fixed–free, 4 transits) oscillation that a pulse
 # run's default end leaves after the load, so that I_t^avg finds its 10 whole periods (§3.3)
 PULSE_PERIODS = 12
+
+
+class MeshEstimate(NamedTuple):
+    """A structure's mesh size, known without meshing it (sandslug.plausible reads it)."""
+
+    n_elements: int
+    key: str  # the spec key that sets the element size
+    size: float  # that element size, m
+    layout: str  # e.g. "120 columns x 12 rows"
+    dt_fe: float  # half the smallest element's P-wave transit time, s (the explicit step's scale)
+    element_cost: float = 1.0  # an element-step's cost in CST-steps (plausible.WORK_RATE)
 
 
 class StructureTarget(Target):
@@ -84,6 +95,20 @@ class StructureTarget(Target):
         """
         thinnest = min(ly.thickness / ly.rows for ly in self.layers(sand))
         return min(sand.width, max(DEFAULT_LATERAL_DIAMETERS * sand.diameter, thinnest))
+
+    def mesh_estimate(self, sand) -> MeshEstimate:
+        """The mesh's element count and smallest transit time from one column of it (the same
+        layers and rows), so a unit slip in the element size is refused before meshing."""
+        one = self.build_model(sand, lateral_size=1e30)
+        ls = self.lateral_size if self.lateral_size is not None else self.default_lateral_size(sand)
+        cols = max(1, int(round(one.mesh.width / ls)))
+        rows = sum(ly.rows for ly in one.mesh.layers)
+        h = min(min(ly.thickness / ly.rows, ls) / M.p_wave_speed(one.mtab[ly.material])
+                for ly in one.mesh.layers)
+        key = ("target.lateral_size" if self.lateral_size is not None
+               else "the target's thicknesses and rows")
+        return MeshEstimate(one.mesh.n_elements * cols, key, ls,
+                            f"{cols:,} columns x {rows:,} rows", 0.5 * h)
 
     def build_model(self, sand, attachment: str | None = None,
                     lateral_size: float | None = None) -> S.FEModel:
