@@ -463,6 +463,10 @@ def run_coupled(spec: Spec, progress: Progress = None, out: Path | None = None,
     """Run the coupled scenario of ``spec`` (checkpoints under ``out/checkpoints`` if asked)."""
     from ..driver import run_spec_stepper
 
+    if spec.target.dimension == 3:  # spheres on a hex plate: the 3D sibling
+        from .coupled3d import run_coupled3d
+
+        return run_coupled3d(spec, progress, out, frame_sink, resume)
     st = CoupledStepper(spec)
     t_end = end_time(spec, "sand")
     sample_dt = spec.run.sample_interval(t_end, st.dt, adaptive=True)

@@ -21,7 +21,11 @@ over-stress law (its crush direction x_3) from ``core_density``/``core_strength`
 "front_face"``, its front face) starts with the uniform velocity ``initial_velocity`` (m/s, in
 −x_3). Momenta, pressures and energies are per unit area of the plate's plan (πR² or a²), for
 the whole plate (the quarter model's values × 4); summary.json adds the totals in N s.
-Coupling to 3D sand is not built yet: ``run.load = "sand"`` and ``"pulse"`` are refused.
+
+``run.load = "sand"`` (:mod:`sandslug.scenarios.coupled3d`): a 3D slug of spheres
+(``sand.dimension = 3``, a cylinder on the plate's axis, the same symmetry) strikes the front
+face; pressures and momenta are then per unit area of the slug's footprint, as the 2D runs'.
+``run.load = "pulse"`` is refused.
 """
 
 from __future__ import annotations
@@ -286,20 +290,34 @@ class Plate3D(FoamCore, StructureTarget):
         return LP.impulsive_circular_plate(self.areal_mass(), V, self.radius, s0 * h * d,
                                            2.0 * s0 * h)
 
+    def slug_jones(self, sand) -> LP.ImpulsivePlate | None:
+        """Jones for the slug's whole momentum spread uniformly over the plate (the
+        uniform-impulse limit of a slug as wide as the plate); None as :meth:`jones`."""
+        if self.face_yield is None or self.shape != "circular" or self.sandwich:
+            return None
+        share = min(1.0, math.pi * (0.5 * sand.width) ** 2 / self.plan_area)
+        V = sand.I0 * share / self.areal_mass()
+        return LP.monolithic(self.density, V, self.radius, self.face_thickness, self.face_yield)
+
     def response_time(self, sand, load: str) -> float:
+        """``impulse``: Jones' T; ``sand``: the slug's passage H/v_0 plus Jones' T of its
+        momentum spread over the plate (:meth:`slug_jones`)."""
+        if load == "sand":
+            j = self.slug_jones(sand)
+            return sand.height / sand.velocity + (0.0 if j is None else j.T)
         j = self.jones()
         return 0.0 if j is None else j.T
 
     def default_t_end(self, sand, load: str, model=None) -> float:
-        """``impulse``: 1.5 × Jones' response time then 4 elastic periods (at least 6)."""
+        """1.5 × the response time then 4 elastic periods (at least 6)."""
         self.require_load(load)
         T1 = 1.0 / self.frequency()
         return max(6.0 * T1, 1.5 * self.response_time(sand, load) + 4.0 * T1)
 
     def require_load(self, load: str) -> None:
-        if load != "impulse":
-            raise SandslugError(f"run.load = {load!r} needs the 3D sand coupling, not built yet: "
-                                f"a {self.kind} target takes run.load = \"impulse\"", "run.load")
+        if load not in ("impulse", "sand"):
+            raise SandslugError(f"run.load = {load!r}: a {self.kind} target takes run.load = "
+                                "\"impulse\" or \"sand\" (3D sand)", "run.load")
 
     def lumped(self, sand):
         return None

@@ -1,0 +1,368 @@
+"""A 3D slug of spheres on a 3D plate (issue 23): the clamped plate or the buffer plate on its
+foundation (``targets/plate3d.py``), struck on its front face x_3 = T by the slug of
+``[sand]`` (``sand.dimension = 3``), whose front touches the face at t = 0 (or
+``sand.standoff`` above it).
+
+One FE step Δ (central difference, :mod:`sandslug.fe.solver3d`, ``run.fe_safety`` × its stable
+limit) holds k sphere steps dt = Δ/k ≤ ``run.dt_fraction`` t_e (:mod:`sandslug.coupling3d`:
+the sand against the surface moving linearly over Δ, its impulse on the nodes applied by the
+next FE step): momentum is exact, and the master check ``momentum_balance_error`` is
+|sand + structure − the supports' and mirror planes' impulse + the impulse not yet applied −
+P_0| over |P_0| (every component).
+
+When the sand has left the plate (no sphere touches it or another sphere, and every sphere is
+either above the face moving away faster than any node of it moves up, or beyond the plate's
+edge moving outward), it can no longer act: the spheres fly on ballistically at the FE's step
+(x += Δ v), and should one come back within reach of the face, the coupled steps resume.
+
+The history, as the 2D runs', per unit area of the slug's footprint A (its cross-section): p_f
+the sand's force on the plate over A, I_f its impulse, I_t the supports' x_3 impulse (the clamp
+or the foundation) — so I_t/I_0 is the fraction of the slug's momentum that reached them —
+and p_t its rate; the whole slug and plate (the model's × 4 for a quarter). The deflections
+w_mid, w_front, w_max_plate (m) and the core's crush as :mod:`.impulse3d` gives them; the
+footprint p(r, t) of the sand on the face as :mod:`.rigid3d`'s.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from .. import coupling3d as C3
+from ..dem.state3d import SphereSystem
+from ..errors import BlowUpError, SpecError
+from ..fe import solver3d as S3
+from ..result import Frame, Progress, SimResult
+from ..spec import Spec
+from .impulse3d import deflection_profile, section_frame, write_profile
+from .model import end_time
+from .rigid3d import FACTOR, N_RINGS, check_size, default_dt3, footprint_area, threads_for
+from .sand import contact_model, slug3_for
+
+_COLS = ("kinetic", "elastic", "plastic", "viscous", "contact_loss", "external_work")
+CHECK_EVERY = 10  # FE steps between the release / return checks of the sand
+MAX_OVERLAP = 1.0  # radii
+
+
+class Coupled3DStepper:
+    """Spheres + hex plate, advanced together (module docstring)."""
+
+    def __init__(self, spec: Spec):
+        sand, target = spec.sand, spec.target
+        if sand.dimension != 3:
+            raise SpecError(f"a {target.kind} target is struck by 3D sand: give "
+                            "sand.dimension = 3", "sand.dimension")
+        if sand.shape != "cylinder":
+            raise SpecError(f"sand.shape = {sand.shape!r}: a 3D plate is struck by a cylindrical "
+                            "slug (shape = \"cylinder\")", "sand.shape")
+        self.threads = threads_for(spec)
+        self.spec, self.target = spec, target
+        self.model = target.build_model(sand)
+        mesh = self.model.mesh
+        self.sym = sand.model_symmetry
+        if self.sym != mesh.symmetry:
+            raise SpecError(f"sand.symmetry = {self.sym!r} and target.symmetry = "
+                            f"{mesh.symmetry!r} must be the same model", "sand.symmetry")
+        self.k = FACTOR[self.sym]
+        self.fe = S3.init_state(self.model)
+        check_size(sand)
+        cm = contact_model(sand)
+        z0 = mesh.height + (sand.standoff or 0.0)
+        slug = slug3_for(sand, z0=z0)
+        self.slug = slug
+        dt_s, self.t_e = default_dt3(spec, cm)
+        self.lim = S3.stable_dt(self.model, self.fe, compressed=False)
+        big = spec.run.fe_safety * self.lim
+        if spec.run.dt is not None and spec.run.dt > big:
+            raise SpecError(f"run.dt = {spec.run.dt:.4g} s exceeds the plate's stable step "
+                            f"{spec.run.fe_safety:g} x {self.lim:.4g} s", "run.dt")
+        self.dt = min(dt_s, big)
+        self.sub = max(1, int(math.floor(big / self.dt * (1 + 1e-12))))
+        self.Dt = self.sub * self.dt
+        self.mu = sand.friction if sand.wall_friction is None else sand.wall_friction
+        self.s = SphereSystem(x=slug.x, v=slug.v, r=slug.r, m=slug.m, model=cm, dt=self.dt,
+                              planes=[], mirror_x=self.sym == "quarter",
+                              mirror_y=self.sym in ("half", "quarter"), skin=0.5 * sand.diameter)
+        self.quads = C3.surface_quads(mesh)
+        margin = 2.0 * float(slug.r.max()) + 0.5 * sand.diameter
+        self.surf = C3.new_surface(self.quads, self.s.n, mesh.n_nodes, self.fe.x, margin)
+        self.J_node = np.zeros((mesh.n_nodes, 3))
+        self.xs = self.fe.x.copy()
+        self.x_old = self.fe.x.copy()
+        C3.surface_forces3(self.s.spheres, self.s.law_w, self.mu, self.surf, self.fe.x,
+                           self.fe.v, 0.0)
+        self.A = footprint_area(sand)
+        self.P0 = self.s.momentum().copy()
+        self.scale = float(np.abs(self.P0).max() or 1.0)
+        self.probes = target.probes(mesh)
+        self.released = False
+        self.t_released = math.nan
+        self.n_release = 0
+        self.max_err = 0.0
+        self.q = 0.0
+        self.n_fe = 0
+        self.ring_edges = np.linspace(0.0, min(0.75 * sand.width, mesh.size), N_RINGS + 1)
+        self.ring_area = math.pi * np.diff(self.ring_edges**2) / self.k
+        self.footprint: list[np.ndarray] = []
+        self.rim = mesh.size if mesh.shape == "circular" else 0.5 * mesh.size
+
+    # ------------------------------------------------------------------ time
+    @property
+    def t(self) -> float:
+        return self.fe.t
+
+    @property
+    def n_steps(self) -> int:
+        return self.n_fe
+
+    def _fe_step(self) -> None:
+        f_ext = self.J_node / self.Dt
+        self.J_node[:] = 0.0
+        S3.step(self.model, self.fe, self.Dt, f_ext, 1)
+
+    def _coupled(self) -> None:
+        s, fe = self.s, self.fe
+        self.x_old[:] = fe.x
+        self._fe_step()
+        self.surf = C3.regrid(self.surf, fe.x)
+        p, nreb, npc = C3.sand_substeps(
+            int(self.sub), float(self.dt), s.spheres, s.pairs, s.walls, s.plane_arrays, s.law,
+            s.law_w, float(self.mu), s.box, self.surf, self.x_old, fe.x, fe.v, self.J_node,
+            self.xs)
+        s.pairs = p
+        s.n_rebuilds += nreb
+        s.n_pair_contacts = int(npc)
+        s.n_steps += self.sub
+        s.t += self.Dt
+
+    def _fly(self) -> None:
+        """Released sand: one FE step alone, the spheres ballistic over it."""
+        self._fe_step()
+        s = self.s
+        s.x += self.Dt * s.v
+        s.n_steps += self.sub
+        s.t += self.Dt
+
+    def advance(self, n_max: int, t_stop: float) -> None:
+        n = max(1, min(n_max, int(math.ceil((t_stop - self.fe.t) / self.Dt - 1e-9))))
+        for _ in range(n):
+            if self.released:
+                self._fly()
+            else:
+                self._coupled()
+            self.n_fe += 1
+            if self.n_fe % CHECK_EVERY == 0:
+                if self.released:
+                    if self._within_reach():
+                        self._recouple()
+                elif self._gone():
+                    self.released = True
+                    self.t_released = self.fe.t
+                    self.n_release += 1
+
+    def _surface_z(self) -> tuple[float, float]:
+        top = self.model.mesh.top
+        return float(self.fe.x[top, 2].max()), float(max(0.0, self.fe.v[top, 2].max()))
+
+    def _gone(self) -> bool:
+        """No sphere touches the face or another, and each is above the face moving away
+        faster than any of its nodes moves up, or beyond its edge moving outward."""
+        s = self.s
+        if int(self.surf.out[C3.OUT_CONTACTS]) or s.n_pair_contacts:
+            return False
+        z, vz = self._surface_z()
+        above = (s.x[:, 2] - s.r > z + s.skin) & (s.v[:, 2] > 1.05 * vz)
+        rho = self._plan_radius(s.x)
+        vr = (s.x[:, 0] * s.v[:, 0] + s.x[:, 1] * s.v[:, 1]) / np.maximum(rho, 1e-300)
+        beyond = (rho - s.r > self.rim + s.skin) & (vr > 0.0)
+        return bool(np.all(above | beyond))
+
+    def _plan_radius(self, x) -> np.ndarray:
+        if self.model.mesh.shape == "circular":
+            return np.hypot(x[:, 0], x[:, 1])
+        return np.maximum(np.abs(x[:, 0]), np.abs(x[:, 1]))
+
+    def _within_reach(self) -> bool:
+        s = self.s
+        z, _ = self._surface_z()
+        near = (s.x[:, 2] - s.r < z + 2.0 * s.skin) & (self._plan_radius(s.x) - s.r
+                                                        < self.rim + 2.0 * s.skin)
+        return bool(near.any())
+
+    def _recouple(self) -> None:
+        s = self.s
+        self.released = False
+        s.rebuild()
+        s._forces(dt=0.0)
+        self.surf = C3.regrid(self.surf, self.fe.x)
+        C3.surface_forces3(s.spheres, s.law_w, self.mu, self.surf, self.fe.x, self.fe.v, 0.0)
+
+    # ------------------------------------------------------------------ checks and samples
+    def check(self) -> None:
+        s = self.s
+        bad = ~np.isfinite(s.x).all(axis=1) | ~np.isfinite(s.v).all(axis=1)
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise BlowUpError(f"sphere {i} has a non-finite state at t = {s.t:.6g} s")
+        if self.released:
+            return
+        self.q, i, j = s.max_overlap()
+        geo = self.surf.geo
+        hit = self.surf.face >= 0
+        if hit.any():
+            qs = geo[hit, 3] / s.r[hit]
+            if qs.max() > self.q:
+                self.q, i, j = float(qs.max()), int(np.flatnonzero(hit)[np.argmax(qs)]), -1
+        if self.q > MAX_OVERLAP:
+            raise BlowUpError(f"sphere {i} overlaps {'the plate' if j < 0 else f'sphere {j}'} "
+                              f"by {self.q:.2f} radii at t = {s.t:.6g} s: the contact is too "
+                              "soft for this impact (a smaller run.dt_fraction, or a stiffer "
+                              "sand.stiffness)")
+
+    def _rings(self) -> np.ndarray:
+        s, surf = self.s, self.surf
+        fz = surf.fs[:, 2] if not self.released else np.zeros(s.n)
+        rho = np.hypot(s.x[:, 0], s.x[:, 1])
+        kk = np.searchsorted(self.ring_edges, rho, side="right") - 1
+        ok = (kk >= 0) & (kk < N_RINGS) & (fz != 0.0)
+        return np.bincount(kk[ok], weights=fz[ok], minlength=N_RINGS)[:N_RINGS] / self.ring_area
+
+    def momentum_error(self) -> float:
+        s, fe = self.s, self.fe
+        P = (s.momentum() + s.J.sum(axis=0) + S3.momentum(fe) - fe.acc[S3.A_J:S3.A_J + 3]
+             + self.J_node.sum(axis=0))
+        return float(np.abs(P - self.P0).max() / self.scale)
+
+    def sample(self) -> dict:
+        s, fe, k, A = self.s, self.fe, self.k, self.A
+        err = self.momentum_error()
+        self.max_err = max(self.max_err, err)
+        I_sand = -k * (float(fe.acc[S3.A_JE + 2]) + float(self.J_node[:, 2].sum()))
+        F = 0.0 if self.released else -k * float(self.surf.out[C3.OUT_F + 2])
+        J = k * float(fe.acc[S3.A_J + 2])
+        w = fe.x0[:, 2] - fe.x[:, 2]
+        mesh = self.model.mesh
+        et, er = s.kinetic_energy()
+        en = S3.energies(fe)
+        row = {"t": fe.t, "F_sand": F, "I_sand": I_sand, "p_f_inst": F / A, "I_f": I_sand / A,
+               "I_t": J / A, "I_target": J, "eps_c": 0.0, "momentum_error": err,
+               "w_max_plate": float(w[mesh.bottom].max()),
+               "sand_kinetic_energy": k * (et + er),
+               "n_surface_contacts": 0 if self.released else int(self.surf.out[C3.OUT_CONTACTS]),
+               "n_pair_contacts": 0 if self.released else int(s.n_pair_contacts),
+               "max_overlap_over_r": self.q, "sand_released": float(self.released)}
+        for name, n in self.probes.items():
+            row[name] = float(w[n])
+        if self.target.sandwich or self.target.kind == "buffer-plate-3d":
+            row["core_crush_mid"] = row["w_front"] - row["w_mid"]
+            row["eps_c"] = row["core_crush_mid"] / self.target.core_thickness
+        row.update({f"fe_{c}": en[c] * k for c in _COLS})
+        self.footprint.append(self._rings())
+        return row
+
+    def finished(self) -> bool:
+        return False
+
+    def frame(self) -> Frame:
+        s, fe, mesh = self.s, self.fe, self.model.mesh
+        eq = fe.eps_p_eq.reshape(-1, 8).mean(axis=1)
+        cell = {"eps_p": eq, "sigma_33": fe.sig.reshape(-1, 8, 6).mean(axis=1)[:, 2]}
+        fr = Frame(t=fe.t, disc_x=s.x.copy(), disc_v=s.v.copy(), disc_r=s.r.copy(),
+                   nodes=fe.x.copy(), node_v=fe.v.copy(), hexes=mesh.hexes.copy(),
+                   cell_data=cell, reference=mesh.x,
+                   cell_material=np.asarray(mesh.mat, dtype=np.int32))
+        pic = section_frame(self.model, fe.x, {"eps_p": eq}, fe.t)
+        near = np.abs(s.x[:, 1]) < 2.0 * s.r  # the spheres at the section x_2 = 0
+        pic.disc_x, pic.disc_v, pic.disc_r = s.x[near], s.v[near], s.r[near]
+        fr.picture = pic
+        return fr
+
+    # ------------------------------------------------------------------ checkpoints
+    def state(self) -> dict:
+        st = self.s.state(prefix="s_")
+        st.update({f"fe_{k}": a for k, a in S3.checkpoint_arrays(self.fe).items()})
+        st.update({f"surf_{k}": a for k, a in zip(self.surf._fields, self.surf)})
+        st.update(J_node=self.J_node.copy(), footprint=np.array(self.footprint).reshape(-1, N_RINGS),
+                  scalars=np.array([self.fe.t, self.fe.n_steps, self.n_fe, self.max_err, self.q,
+                                    float(self.released), self.t_released, self.n_release]))
+        return st
+
+    def restore(self, st: dict) -> None:
+        self.s.restore(st, prefix="s_")
+        S3.restore_arrays(self.fe, {k[3:]: v for k, v in st.items() if k.startswith("fe_")})
+        self.surf = C3.Surface3(*(np.array(st[f"surf_{k}"]) for k in C3.Surface3._fields))
+        self.J_node = np.array(st["J_node"])
+        self.footprint = list(np.asarray(st["footprint"]))
+        sc = np.asarray(st["scalars"])
+        self.fe.t, self.fe.n_steps, self.n_fe = float(sc[0]), int(sc[1]), int(sc[2])
+        self.max_err, self.q, self.released = float(sc[3]), float(sc[4]), bool(sc[5])
+        self.t_released, self.n_release = float(sc[6]), int(sc[7])
+
+    def info(self) -> dict:
+        s, sand, mesh = self.s, self.spec.sand, self.model.mesh
+        return dict(
+            engine="dem3d-fe3d", scenario="coupled3d", dimension=3, symmetry=self.sym,
+            n_particles=s.n, n_particles_full_slug=int(round(self.k * s.n)),
+            n_elements=int(mesh.n_elements), n_nodes=int(mesh.n_nodes),
+            n_surface_faces=int(len(self.quads)), n_steps=int(s.n_steps), n_fe_steps=self.n_fe,
+            dt=self.dt, dt_fe=self.Dt, dt_fe_stable=self.lim, substeps=self.sub, t_e=self.t_e,
+            contact_law=sand.contact_law, momentum_balance_error=self.max_err,
+            rho_bar_achieved=self.slug.rho_bar, eps_s=sand.eps_s, rho_c=sand.rho_max,
+            footprint_area=self.A, I0_spheres=float(-self.k * self.P0[2] / self.A),
+            n_rebuilds=s.n_rebuilds, threads=self.threads,
+            sand_released_t=None if math.isnan(self.t_released) else self.t_released,
+            sand_releases=self.n_release, plate_area=self.target.plan_area,
+            plan_size=float(self.target.plan_size or self.target.default_plan_size()))
+
+
+def _finish(cols: dict, time_unit: float) -> dict:
+    """p_f = ΔI_f/Δt and p_t = ΔI_t/Δt over each sample interval, t̄."""
+    h = {k: np.asarray(v, dtype=np.int64 if k.startswith("n_") else float)
+         for k, v in cols.items()}
+    t = h["t"]
+    for p, i in (("p_f", "I_f"), ("p_t", "I_t")):
+        h[p] = np.zeros_like(t)
+        if t.size > 1:
+            h[p][1:] = np.diff(h[i]) / np.diff(t)
+    h["t_bar"] = t / time_unit
+    return h
+
+
+def run_coupled3d(spec: Spec, progress: Progress = None, out=None, frame_sink=None,
+                  resume: dict | None = None) -> SimResult:
+    """The 3D slug on the 3D plate of ``spec`` (module docstring), through the shared time loop
+    (:func:`sandslug.driver.run_spec_stepper`)."""
+    from ..driver import run_spec_stepper
+
+    wall0 = time.perf_counter()
+    st = Coupled3DStepper(spec)
+    t_end = end_time(spec, "sand")
+    try:
+        res = run_spec_stepper(st, spec, t_end, spec.run.sample_interval(t_end, st.Dt), progress,
+                               out, frame_sink, resume)
+    except BlowUpError as err:
+        if getattr(err, "history", None):
+            err.history = _finish(err.history, spec.sand.time_unit)
+        raise
+    res.history = _finish(res.history, spec.sand.time_unit)
+    mid = 0.5 * (st.ring_edges[1:] + st.ring_edges[:-1])
+    res.fields["p_footprint"] = dict(
+        dims=("t", "r"), coords={"r": (mid, "m", "ring centre: distance from the slug's axis")},
+        data=np.array(st.footprint).reshape(-1, N_RINGS), units="Pa",
+        long_name="pressure footprint p(r, t): the plate's normal force on the spheres of each "
+                  "ring over the ring's area")
+    r, w = deflection_profile(st.model, st.fe.x0, st.fe.x)
+    h = res.history
+    res.info.update(
+        t_end=float(t_end), stopped_early=res.stopped_early,
+        I_t_final_total=float(h["I_target"][-1]), I_sand_total=float(h["I_sand"][-1]),
+        slug_momentum_total=float(-st.k * st.P0[2]),
+        w_profile_r=[float(v) for v in r], w_profile_w=[float(v) for v in w],
+        frequency_plate_theory=st.target.frequency(),
+        max_overlap_over_D=float(np.max(h["max_overlap_over_r"])) / 2.0,
+        wall_time_s=time.perf_counter() - wall0)
+    if out is not None:
+        write_profile(out, r, w, f"{spec.name}: {st.target.label()}")
+    return res
