@@ -30,8 +30,9 @@ Sub-cycling (:func:`sand_substeps`): one FE step Δ = k dt (central difference, 
 forces of the previous Δ as f_ext) moves the nodes from x^n to x^{n+1} at v^{n+½}; the sand then
 takes its k velocity-Verlet steps against the surface interpolated linearly, x^n + (τ − t_n)
 v^{n+½}, and every half kick's impulse on the nodes, ½ dt f_node, is summed into ``J_node``,
-which the next FE step applies as f_ext = J_node/Δ. Nothing is lost: sand + structure + the
-impulse not yet applied + the supports' and the mirror planes' impulse = the slug's momentum.
+which the next FE step applies (centred on its time: ``scenarios/coupled3d.py``). Nothing is
+lost: sand + structure + the impulse not yet applied + the supports' and the mirror planes'
+impulse = the slug's momentum.
 """
 
 from __future__ import annotations

@@ -5,10 +5,10 @@ foundation (``targets/plate3d.py``), struck on its front face x_3 = T by the slu
 
 One FE step Δ (central difference, :mod:`sandslug.fe.solver3d`, ``run.fe_safety`` × its stable
 limit) holds k sphere steps dt = Δ/k ≤ ``run.dt_fraction`` t_e (:mod:`sandslug.coupling3d`:
-the sand against the surface moving linearly over Δ, its impulse on the nodes applied by the
-next FE step): momentum is exact, and the master check ``momentum_balance_error`` is
-|sand + structure − the supports' and mirror planes' impulse + the impulse not yet applied −
-P_0| over |P_0| (every component).
+the sand against the surface moving linearly over Δ; the next FE step applies its impulse,
+centred on the FE's time, :meth:`Coupled3DStepper._fe_step`): momentum is exact, and the master
+check ``momentum_balance_error`` is |sand + structure − the supports' and mirror planes'
+impulse + the impulse not yet applied − P_0| over |P_0| (every component).
 
 When the sand has left the plate (no sphere touches it or another sphere, and every sphere is
 either above the face moving away faster than any node of it moves up, or beyond the plate's
@@ -49,7 +49,9 @@ MAX_OVERLAP = 1.0  # radii
 class Coupled3DStepper:
     """Spheres + hex plate, advanced together (module docstring)."""
 
-    def __init__(self, spec: Spec):
+    def __init__(self, spec: Spec, slug=None):
+        """``slug``: the spheres (a :class:`sandslug.dem.packing3d.Slug3`), instead of the
+        packing of ``spec.sand`` (tests: one sphere on the face)."""
         sand, target = spec.sand, spec.target
         if sand.dimension != 3:
             raise SpecError(f"a {target.kind} target is struck by 3D sand: give "
@@ -69,8 +71,8 @@ class Coupled3DStepper:
         self.fe = S3.init_state(self.model)
         check_size(sand)
         cm = contact_model(sand)
-        z0 = mesh.height + (sand.standoff or 0.0)
-        slug = slug3_for(sand, z0=z0)
+        if slug is None:
+            slug = slug3_for(sand, z0=mesh.height + (sand.standoff or 0.0))
         self.slug = slug
         dt_s, self.t_e = default_dt3(spec, cm)
         self.lim = S3.stable_dt(self.model, self.fe, compressed=False)
@@ -89,10 +91,12 @@ class Coupled3DStepper:
         margin = 2.0 * float(slug.r.max()) + 0.5 * sand.diameter
         self.surf = C3.new_surface(self.quads, self.s.n, mesh.n_nodes, self.fe.x, margin)
         self.J_node = np.zeros((mesh.n_nodes, 3))
+        self.J_lag = np.zeros((mesh.n_nodes, 3))
         self.xs = self.fe.x.copy()
         self.x_old = self.fe.x.copy()
         C3.surface_forces3(self.s.spheres, self.s.law_w, self.mu, self.surf, self.fe.x,
                            self.fe.v, 0.0)
+        self.f_prev = self.surf.f_node.copy()
         self.A = footprint_area(sand)
         self.P0 = self.s.momentum().copy()
         self.scale = float(np.abs(self.P0).max() or 1.0)
@@ -118,9 +122,16 @@ class Coupled3DStepper:
         return self.n_fe
 
     def _fe_step(self) -> None:
-        f_ext = self.J_node / self.Dt
+        """One FE step from t_n with f_ext Δ = A = J + ½Δ (F(t_n) − F(t_{n−1})), J the sand's
+        impulse on the nodes over the last Δ, F the nodes' force at the FE times: A ≈ Δ F(t_n)
+        to second order (the central difference's f_ext^n), and ΣA = ΣJ − ½Δ F(t_n) + ½Δ F(0),
+        the difference kept in J_lag (the momentum check counts it)."""
+        f_now = self.surf.f_node
+        A = self.J_node + (0.5 * self.Dt) * (f_now - self.f_prev)
+        self.J_lag += self.J_node - A
+        self.f_prev[:] = f_now
         self.J_node[:] = 0.0
-        S3.step(self.model, self.fe, self.Dt, f_ext, 1)
+        S3.step(self.model, self.fe, self.Dt, A / self.Dt, 1)
 
     def _coupled(self) -> None:
         s, fe = self.s, self.fe
@@ -232,14 +243,15 @@ class Coupled3DStepper:
     def momentum_error(self) -> float:
         s, fe = self.s, self.fe
         P = (s.momentum() + s.J.sum(axis=0) + S3.momentum(fe) - fe.acc[S3.A_J:S3.A_J + 3]
-             + self.J_node.sum(axis=0))
+             + self.J_node.sum(axis=0) + self.J_lag.sum(axis=0))
         return float(np.abs(P - self.P0).max() / self.scale)
 
     def sample(self) -> dict:
         s, fe, k, A = self.s, self.fe, self.k, self.A
         err = self.momentum_error()
         self.max_err = max(self.max_err, err)
-        I_sand = -k * (float(fe.acc[S3.A_JE + 2]) + float(self.J_node[:, 2].sum()))
+        I_sand = -k * (float(fe.acc[S3.A_JE + 2]) + float(self.J_node[:, 2].sum())
+                       + float(self.J_lag[:, 2].sum()))
         F = 0.0 if self.released else -k * float(self.surf.out[C3.OUT_F + 2])
         J = k * float(fe.acc[S3.A_J + 2])
         w = fe.x0[:, 2] - fe.x[:, 2]
@@ -284,7 +296,8 @@ class Coupled3DStepper:
         st = self.s.state(prefix="s_")
         st.update({f"fe_{k}": a for k, a in S3.checkpoint_arrays(self.fe).items()})
         st.update({f"surf_{k}": a for k, a in zip(self.surf._fields, self.surf)})
-        st.update(J_node=self.J_node.copy(), footprint=np.array(self.footprint).reshape(-1, N_RINGS),
+        st.update(J_node=self.J_node.copy(), J_lag=self.J_lag.copy(), f_prev=self.f_prev.copy(),
+                  footprint=np.array(self.footprint).reshape(-1, N_RINGS),
                   scalars=np.array([self.fe.t, self.fe.n_steps, self.n_fe, self.max_err, self.q,
                                     float(self.released), self.t_released, self.n_release]))
         return st
@@ -294,6 +307,7 @@ class Coupled3DStepper:
         S3.restore_arrays(self.fe, {k[3:]: v for k, v in st.items() if k.startswith("fe_")})
         self.surf = C3.Surface3(*(np.array(st[f"surf_{k}"]) for k in C3.Surface3._fields))
         self.J_node = np.array(st["J_node"])
+        self.J_lag, self.f_prev = np.array(st["J_lag"]), np.array(st["f_prev"])
         self.footprint = list(np.asarray(st["footprint"]))
         sc = np.asarray(st["scalars"])
         self.fe.t, self.fe.n_steps, self.n_fe = float(sc[0]), int(sc[1]), int(sc[2])

@@ -1,0 +1,164 @@
+"""Spheres on the 3D hex plate (scenarios/coupled3d.py, coupling3d.py): one sphere's rebound
+against the rigid plane's, continuity across a face's edge and corner, exact momentum, a stiff
+plate as a rigid target, thread invariance."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from sandslug.dem.packing3d import Slug3
+from sandslug.scenarios.coupled3d import Coupled3DStepper
+from sandslug.spec import spec_from_dict
+
+D = 1e-3
+RHO_S = 2700.0
+PLATE = {"kind": "clamped-plate-3d", "shape": "square", "side": 0.02, "face_thickness": 10e-3,
+         "support": "clamped", "symmetry": "full", "density": 8000.0, "modulus": 210e9,
+         "poisson": 0.3, "face_layers": 2, "plan_size": 4e-3}
+SAND = {"dimension": 3, "shape": "cylinder", "width": 20e-3, "height": 10e-3, "rho_bar": 0.2,
+        "velocity": 50.0, "diameter": D, "density": RHO_S, "symmetry": "full", "friction": 0.0}
+
+
+def _spec(sand=None, target=None, run=None):
+    return spec_from_dict({"name": "t", "sand": {**SAND, **(sand or {})},
+                           "target": {**PLATE, **(target or {})},
+                           "run": {"t_end": 1e-4, **(run or {})}})
+
+
+def _one(x, v, w=None):
+    r = np.array([0.5 * D])
+    m = RHO_S * 4.0 / 3.0 * np.pi * r**3
+    return Slug3(x=np.array([x], float), v=np.array([v], float), r=r, m=m, rho_bar=0.2,
+                 volume=1.0, sweeps=0)
+
+
+def _bounce(x1, x2, v=(0.0, 0.0, -50.0), spec=None):
+    """One sphere dropped on the face at plan point (x1, x2): the stepper after it left. The
+    step is t_e/50 (at t_e/10 the restitution of the spring–dashpot swings by ±3 % with where
+    the last step of the contact falls, against a plane as against the plate)."""
+    sp = spec or _spec(run={"dt_fraction": 0.02})
+    top = sp.target.thickness
+    st = Coupled3DStepper(sp, slug=_one((x1, x2, top + 0.5 * D + 1e-7), v))
+    touched = False
+    for _ in range(4000):
+        st.advance(1, 1.0)
+        c = int(st.surf.out[3])
+        touched |= c > 0
+        if touched and c == 0:
+            break
+    assert touched
+    return st
+
+
+def test_one_sphere_rebounds_as_from_the_rigid_plane():
+    """A heavy stiff plate is a rigid plane: e = 0.7 (the law's wall restitution) to 1 %; the
+    sphere leaves nearly normal (the face's local tilt under the load turns it by < 1e-3)."""
+    st = _bounce(1.3e-3, 0.7e-3)
+    v = st.s.v[0]
+    assert v[2] / 50.0 == pytest.approx(0.7, rel=1e-2)
+    assert np.hypot(v[0], v[1]) < 1e-3 * v[2]
+    assert st.momentum_error() < 1e-12
+
+
+@pytest.mark.parametrize("where", ["edge", "corner"])
+def test_the_contact_is_continuous_across_edges_and_corners(where):
+    """Over an edge shared by two faces or a node shared by four, the sphere gets one contact
+    and the rebound of a face's middle to 2 % (not closer: the mesh's surface is locally softer
+    where one or two nodes carry the load instead of four; two contacts would double the
+    stiffness), leaving along the normal."""
+    from sandslug.coupling3d import surface_quads
+
+    sp = _spec(run={"dt_fraction": 0.02})
+    mesh = sp.target.build_model(sp.sand).mesh
+    quads = surface_quads(mesh)
+    xq = mesh.x[quads]  # (Nf, 4, 3)
+    centre = xq.mean(axis=1)
+    f = int(np.argmin(np.hypot(centre[:, 0] + 2e-3, centre[:, 1] + 2e-3)))  # an inner face
+    x = xq[f]
+    h = np.ptp(x[:, 0])
+    c = x[np.argmax(x[:, 0] + x[:, 1])]  # its corner towards +x_1, +x_2: shared by four
+    p = (c[0], c[1] - 0.5 * h) if where == "edge" else (c[0], c[1])
+    e_mid = _bounce(c[0] - 0.5 * h, c[1] - 0.5 * h, spec=sp).s.v[0, 2]
+    st = _bounce(p[0], p[1], spec=sp)
+    assert st.s.v[0, 2] == pytest.approx(e_mid, rel=2e-2)
+    assert np.hypot(st.s.v[0, 0], st.s.v[0, 1]) < 1e-3 * st.s.v[0, 2]
+
+
+def test_oblique_frictional_impact_matches_the_plane():
+    """An oblique impact with friction: the sphere leaves the plate face with the tangential
+    velocity and spin the rigid plane gives it (the same law, the same closed form)."""
+    from sandslug.dem.state3d import Plane, SphereSystem
+    from sandslug.scenarios.sand import contact_model
+
+    sp = _spec(sand={"friction": 0.7}, run={"dt_fraction": 0.02})
+    v0 = (20.0, 0.0, -40.0)
+    st = _bounce(1.1e-3, -2.3e-3, v=v0, spec=sp)
+    sl = _one((0.0, 0.0, 0.5 * D + 1e-7), v0)
+    ref = SphereSystem(x=sl.x, v=sl.v, r=sl.r, m=sl.m, model=contact_model(sp.sand), dt=st.dt,
+                       planes=[Plane((0.0, 0.0, 1.0), 0.0, 0.7)])
+    while True:
+        ref.advance(1)
+        if ref.n_target_contacts == 0 and ref.v[0, 2] > 0:
+            break
+    assert st.s.v[0, 0] == pytest.approx(ref.v[0, 0], rel=2e-2)
+    assert st.s.v[0, 2] == pytest.approx(ref.v[0, 2], rel=2e-2)
+    assert st.s.w[0, 1] == pytest.approx(ref.w[0, 1], rel=2e-2)
+
+
+def test_slug_on_a_stiff_plate_takes_the_rigid_targets_momentum():
+    """The slug's momentum reaches a thick clamped plate as it reaches a rigid plane: the
+    sand's impulse on the plate I_f/I_0 after the slug has arrived equals the rigid target's
+    I_t/I_0 (3D rigid scenario, same packing) to 3 %; momentum to round-off throughout."""
+    from sandslug.scenarios.rigid3d import Rigid3DStepper
+
+    sp = _spec(target={"side": 0.04})
+    st = Coupled3DStepper(sp)
+    t_end = 1.3 * sp.sand.height / sp.sand.velocity
+    err = 0.0
+    while st.t < t_end:
+        st.advance(50, t_end)
+        err = max(err, st.momentum_error())
+    row = st.sample()
+    rs = spec_from_dict({"name": "r", "sand": {**SAND}, "target": {"kind": "rigid"},
+                         "run": {"dt": st.dt}})
+    rg = Rigid3DStepper(rs)
+    while rg.t < t_end - 0.5 * rg.dt:
+        rg.advance(100, t_end)
+    I0 = sp.sand.I0
+    assert err < 1e-12
+    assert row["I_f"] / I0 == pytest.approx(rg.sample()["I_t"] / I0, rel=3e-2)
+    assert row["I_f"] / I0 > 0.9
+
+
+_RUN = """
+import hashlib, numba, numpy as np
+from sandslug.spec import spec_from_dict
+from sandslug.scenarios.coupled3d import Coupled3DStepper
+numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+sp = spec_from_dict(%r)
+st = Coupled3DStepper(sp)
+st.advance(150, 1.0)
+h = hashlib.sha256()
+for a in (st.s.x, st.s.v, st.s.w, st.fe.x, st.fe.v, st.J_node):
+    h.update(np.ascontiguousarray(a).tobytes())
+print(numba.get_num_threads(), h.hexdigest())
+"""
+
+
+def test_thread_count_changes_no_bit():
+    d = {"name": "t", "sand": {**SAND, "symmetry": "quarter", "width": 10e-3, "height": 4e-3},
+         "target": {**PLATE, "symmetry": "quarter", "shape": "circular", "radius": 0.02}}
+    out = []
+    for n in ("1", "2"):
+        env = {**os.environ, "NUMBA_NUM_THREADS": n}
+        r = subprocess.run([sys.executable, "-c", _RUN % d], capture_output=True, text=True,
+                           env=env, timeout=900)
+        assert r.returncode == 0, r.stderr[-2000:]
+        out.append(r.stdout.split())
+    assert [o[0] for o in out] == ["1", "2"]
+    assert out[0][1] == out[1][1]
