@@ -91,6 +91,10 @@ HISTORY_VARS: dict[str, tuple[str, str]] = {
     "w_mid": ("m", "mid-span deflection of the back (distal) face, positive away from the load"),
     "w_front": ("m", "mid-span deflection of the front (struck) face, positive away from the load"),
     "core_crush_mid": ("m", "crush of the core at mid-span, w_front - w_mid"),
+    # 3D plates (impulse, sand): whole plate
+    "w_max_plate": ("m", "largest deflection of the back face anywhere on the plate"),
+    "I_supports": ("N s", "x_3 impulse the plate's supports (clamp, foundation) received"),
+    "sand_released": ("1", "1 once the sand has left the plate for good and flies on alone"),
     # pulse runs (no discs): per unit area of the face
     "I_f": (_I2, "impulse applied to the loaded face per unit area"),
     "P_s": (_I2, "momentum of the structure towards the foundation per unit area"),
@@ -123,6 +127,13 @@ SUMMARY_UNITS: dict[str, str] = {
     "slug_kinetic_energy_J_per_m": "J/m",
     **dict.fromkeys(("kn", "ks"), "N/m^2"),  # per metre of disc depth
     **dict.fromkeys(("gamma_n_pair", "gamma_n_wall"), "1/s"),
+    # 3D plates (impulse and sand): totals of the whole plate
+    **dict.fromkeys(("I_t_final_total", "I_sand_total", "slug_momentum_total",
+                     "initial_momentum"), "N s"),
+    "initial_kinetic_energy": "J", "frequency_plate_theory": "Hz", "plate_area": "m^2",
+    **dict.fromkeys(("plan_size", "w_profile_r", "w_profile_w", "jones_W_circ", "jones_W_insc"),
+                    "m"),
+    **dict.fromkeys(("dt_fe", "sand_released_t", "jones_T"), "s"),
 }
 CF_UNITS = {"N s/m^2": "N s m-2", "kg/m^2": "kg m-2", "J/m": "J m-1", "N/m^2": "N m-2",
             "1/s": "s-1", "J/m^2": "J m-2", "N s/m": "N s m-1"}
@@ -134,7 +145,9 @@ DIMENSIONLESS = frozenset({
     "n_rebuilds", "sample_every", "momentum_balance_error", "energy_balance_error",
     "rho_bar_achieved", "max_overlap_over_D", "effective_restitution_default_dt",
     "effective_restitution_range", "effective_restitution_wall_default_dt", "dimension",
-    "eps_s", "rho_c", "n_particles_full_slug", "packing_sweeps", "threads"})
+    "eps_s", "rho_c", "n_particles_full_slug", "packing_sweeps", "threads",
+    "substeps", "n_fe_steps", "n_surface_faces", "sand_releases", "hourglass_energy_fraction",
+    "jones_lambda"})
 # long names of the summary keys a sweep's results.nc holds (sandslug.sweep)
 SUMMARY_LONG_NAMES = {
     "I_t_max_over_I0": "maximum transmitted momentum I_t^max/I_0",

@@ -18,7 +18,9 @@ edge moving outward), it can no longer act: the spheres fly on ballistically at 
 The history, as the 2D runs', per unit area of the slug's footprint A (its cross-section): p_f
 the sand's force on the plate over A, I_f its impulse, I_t the supports' x_3 impulse (the clamp
 or the foundation) — so I_t/I_0 is the fraction of the slug's momentum that reached them —
-and p_t its rate; the whole slug and plate (the model's × 4 for a quarter). The deflections
+and p_t its rate, the energies (fe_*, disc_kinetic); the whole slug and plate (the model's × 4
+for a quarter) in F_target (N), I_target (N s, the sand's impulse on the plate) and
+I_supports (N s). The deflections
 w_mid, w_front, w_max_plate (m) and the core's crush as :mod:`.impulse3d` gives them; the
 footprint p(r, t) of the sand on the face as :mod:`.rigid3d`'s.
 """
@@ -41,7 +43,9 @@ from .model import end_time
 from .rigid3d import FACTOR, N_RINGS, check_size, default_dt3, footprint_area, threads_for
 from .sand import contact_model, slug3_for
 
-_COLS = ("kinetic", "elastic", "plastic", "viscous", "contact_loss", "external_work")
+# the structure's energies (solver3d.energies) → history columns, per unit area of A
+_COLS = {"kinetic": "fe_kinetic", "elastic": "fe_elastic", "plastic": "fe_plastic",
+         "viscous": "fe_viscous", "contact_loss": "fe_landing_loss"}
 CHECK_EVERY = 10  # FE steps between the release / return checks of the sand
 MAX_OVERLAP = 1.0  # radii
 
@@ -258,19 +262,20 @@ class Coupled3DStepper:
         mesh = self.model.mesh
         et, er = s.kinetic_energy()
         en = S3.energies(fe)
-        row = {"t": fe.t, "F_sand": F, "I_sand": I_sand, "p_f_inst": F / A, "I_f": I_sand / A,
-               "I_t": J / A, "I_target": J, "eps_c": 0.0, "momentum_error": err,
-               "w_max_plate": float(w[mesh.bottom].max()),
-               "sand_kinetic_energy": k * (et + er),
-               "n_surface_contacts": 0 if self.released else int(self.surf.out[C3.OUT_CONTACTS]),
+        row = {"t": fe.t, "F_target": F, "I_target": I_sand, "p_f_inst": F / A,
+               "I_f": I_sand / A, "I_t": J / A, "I_supports": J, "eps_c": 0.0,
+               "momentum_error": err, "w_max_plate": float(w[mesh.bottom].max()),
+               "disc_kinetic": k * (et + er) / A,
+               "n_target_contacts": 0 if self.released else int(self.surf.out[C3.OUT_CONTACTS]),
                "n_pair_contacts": 0 if self.released else int(s.n_pair_contacts),
                "max_overlap_over_r": self.q, "sand_released": float(self.released)}
         for name, n in self.probes.items():
             row[name] = float(w[n])
-        if self.target.sandwich or self.target.kind == "buffer-plate-3d":
+        if self.target.sandwich:
             row["core_crush_mid"] = row["w_front"] - row["w_mid"]
             row["eps_c"] = row["core_crush_mid"] / self.target.core_thickness
-        row.update({f"fe_{c}": en[c] * k for c in _COLS})
+        for c, col in _COLS.items():
+            row[col] = en[c] * k / A
         self.footprint.append(self._rings())
         return row
 
@@ -371,7 +376,7 @@ def run_coupled3d(spec: Spec, progress: Progress = None, out=None, frame_sink=No
     h = res.history
     res.info.update(
         t_end=float(t_end), stopped_early=res.stopped_early,
-        I_t_final_total=float(h["I_target"][-1]), I_sand_total=float(h["I_sand"][-1]),
+        I_t_final_total=float(h["I_supports"][-1]), I_sand_total=float(h["I_target"][-1]),
         slug_momentum_total=float(-st.k * st.P0[2]),
         w_profile_r=[float(v) for v in r], w_profile_w=[float(v) for v in w],
         frequency_plate_theory=st.target.frequency(),

@@ -378,7 +378,10 @@ class BufferPlate3D(Plate3D):
         return None
 
     def response_time(self, sand, load: str) -> float:
-        """The core's crush under the face's momentum: I/σ_c (the face stopped by σ_c)."""
+        """The core's crush under the face's momentum: I/σ_c (the face stopped by σ_c); under
+        a slug, its passage H/v_0 and then I_0/σ_c."""
+        if load == "sand":
+            return sand.height / sand.velocity + sand.I0 / self.core_strength
         if not self.initial_velocity:
             return 0.0
         return self.impulse_mass() * abs(self.initial_velocity) / self.core_strength
