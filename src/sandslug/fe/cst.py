@@ -162,10 +162,16 @@ def cst_elements(fs, fm, mcon, law, scr, dt, last):
         lam = mcon[k, K_LAM]
         mu = mcon[k, K_MU]
         if last:
-            # elastic energy of σ^n on x^n (for the balance at t_n)
+            # elastic energy of σ^n on x^n (for the balance at t_n): the skeleton's σ + p_s I
+            # and the compaction pressure's own (0 unless the foam is fully compacted)
             an = 0.5 * ((x2 - dt * v2x - x1 + dt * v1x) * (y3 - dt * v3y - y1 + dt * v1y)
                         - (x3 - dt * v3x - x1 + dt * v1x) * (y2 - dt * v2y - y1 + dt * v1y))
-            eel += 0.5 * energy_density(s11, s22, s33, s12, mtab[k, E], mtab[k, NU]) * an
+            ps, us = C.compaction(law[k], mtab, k, hist, e)
+            if ps != 0.0:
+                eel += (0.5 * energy_density(s11 + ps, s22 + ps, s33 + ps, s12, mtab[k, E],
+                                             mtab[k, NU]) * an + us * fs.area0[e])
+            else:
+                eel += 0.5 * energy_density(s11, s22, s33, s12, mtab[k, E], mtab[k, NU]) * an
         tr = d11 + d22
         # the elastic predictor (Eq. 3.10 with ε̇^p = 0; every law's elasticity is isotropic),
         # plane strain dε_33 = 0 (elastic.predictor's arithmetic)
@@ -210,9 +216,10 @@ def cst_internal_forces(x, tri, sig, f_int):
         scatter_f_int(f_int, n1, n2, n3, x1, y1, x2, y2, x3, y3, t11, t22, t12)
 
 
-@nb.njit(cache=True)
-def cst_elastic_energy(x, tri, mat, mtab, sig):
-    """Σ_e A_e ½ σ:L:σ (isotropic compliance, Eq. 3.11), on the current configuration."""
+@nb.njit(cache=True, error_model="numpy")
+def cst_elastic_energy(x, tri, mat, mtab, sig, hist, area0):
+    """Σ_e A_e ½ σ:L:σ (isotropic compliance, Eq. 3.11), on the current configuration; of a
+    fully compacted foam element, ½ σ_s:L:σ_s A + U_s A_0 (``constitutive.compaction``)."""
     tot = 0.0
     for e in range(tri.shape[0]):
         n1 = tri[e, 0]
@@ -221,8 +228,10 @@ def cst_elastic_energy(x, tri, mat, mtab, sig):
         a = 0.5 * ((x[n2, 0] - x[n1, 0]) * (x[n3, 1] - x[n1, 1])
                    - (x[n3, 0] - x[n1, 0]) * (x[n2, 1] - x[n1, 1]))
         k = mat[e]
-        w = energy_density(sig[e, 0], sig[e, 1], sig[e, 2], sig[e, 3], mtab[k, E], mtab[k, NU])
-        tot += 0.5 * w * a
+        ps, us = C.compaction(int(mtab[k, KIND]), mtab, k, hist, e)
+        w = energy_density(sig[e, 0] + ps, sig[e, 1] + ps, sig[e, 2] + ps, sig[e, 3], mtab[k, E],
+                           mtab[k, NU])
+        tot += 0.5 * w * a + us * area0[e]
     return tot
 
 
@@ -230,7 +239,8 @@ def cst_elastic_energy(x, tri, mat, mtab, sig):
 def cst_critical_dt(x, tri, mat, mtab, area0, foam_strain):
     """min over elements of h_e / c_p,e with h_e = 2A/longest edge on ``x``, the density ρ_0 A_0/A;
     elements of a law that crushes (the foam) are taken compressed uniaxially by ``foam_strain``
-    if that is smaller."""
+    if that is smaller, and a foam element beyond its full compaction (J = A/A_0 < J_f) adds
+    its compaction pressure's tangent E_c/J to the constrained modulus."""
     best = 1e300
     for e in range(tri.shape[0]):
         n1, n2, n3, x1, y1, x2, y2, x3, y3 = element_nodes(x, tri, e)
@@ -247,8 +257,14 @@ def cst_critical_dt(x, tri, mat, mtab, area0, foam_strain):
         nu = mtab[k, NU]
         rho = mtab[k, RHO] * area0[e] / (0.5 * a2)
         cp = p_wave_speed(E_, nu, rho)
+        lk = int(mtab[k, KIND])
+        if C.crushes(lk):
+            # a fully compacted foam: its compaction pressure stiffens it (E_c/J more)
+            extra = C.compaction_tangent(lk, mtab, k, 0.5 * a2 / area0[e])
+            if extra > 0.0:
+                cp = math.sqrt(cp * cp + extra / rho)
         dte = h / cp
-        if C.crushes(int(mtab[k, KIND])) and foam_strain > 0.0:
+        if C.crushes(lk) and foam_strain > 0.0:
             # thickness × (1 − ε), density / (1 − ε): dt × √(1 − ε)
             dte *= math.sqrt(1.0 - foam_strain)
         if dte < best:

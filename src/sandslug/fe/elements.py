@@ -33,7 +33,8 @@ class ElementType(NamedTuple):
     ``connectivity(fm)`` (njit) its (Ne, nodes) array in an ``FEModelArrays``; ``update(fs, fm,
     mcon, law, scr, dt, last) -> (bad, eel, dpl, dvi)`` (njit) the element loop of one step;
     ``critical_dt(x, conn, mat, mtab, area0, foam_strain)``, ``internal_forces(x, conn, sig,
-    f_int)`` (njit) and ``elastic_energy(x, v, back, conn, mat, mtab, sig)`` (σ on x − back·v)."""
+    f_int)`` (njit) and ``elastic_energy(x, v, back, conn, mat, mtab, sig, hist, area0)`` (σ on
+    x − back·v)."""
 
     name: str
     nodes: int
@@ -55,10 +56,10 @@ def _quad(fm):
     return fm.quad
 
 
-def _cst_energy(x, v, back, tri, mat, mtab, sig):
+def _cst_energy(x, v, back, tri, mat, mtab, sig, hist, area0):
     """The CST's elastic energy on x (``back`` = 0: the Python-level caller's only use)."""
     assert back == 0.0
-    return cst_elastic_energy(x, tri, mat, mtab, sig)
+    return cst_elastic_energy(x, tri, mat, mtab, sig, hist, area0)
 
 
 CST = ElementType("cst", 3, 1, _tri, cst_elements, cst_critical_dt, cst_internal_forces,

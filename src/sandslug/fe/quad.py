@@ -158,10 +158,11 @@ def quad_forces(f_int, n0, n1, n2, n3, x0, y0, x1, y1, x2, y2, x3, y3, sig, r0):
     return centre_forces(f_int, (n0, n1, n2, n3), a1, a2, b1, b2, F)
 
 
-@nb.njit(cache=True)
-def quad_elastic_energy(x, v, back, quad, mat, mtab, sig):
+@nb.njit(cache=True, error_model="numpy")
+def quad_elastic_energy(x, v, back, quad, mat, mtab, sig, hist, area0):
     """Σ_g A_g ½ σ:L:σ (isotropic compliance, Eq. 3.11) on the configuration x − back · v (back =
-    0: on x; back = dt after a node update: on x^n, with no array allocated)."""
+    0: on x; back = dt after a node update: on x^n, with no array allocated); of a fully
+    compacted foam point, ½ σ_s:L:σ_s A_g + U_s A_0,g (``constitutive.compaction``)."""
     tot = 0.0
     for q in range(quad.shape[0]):
         n0, n1, n2, n3 = quad[q, 0], quad[q, 1], quad[q, 2], quad[q, 3]
@@ -173,8 +174,14 @@ def quad_elastic_energy(x, v, back, quad, mat, mtab, sig):
         for g in range(4):
             r = 4 * q + g
             det = jacobian(a1, a2, a3, b1, b2, b3, XI_G[g], ETA_G[g])[4]
-            tot += 0.5 * det * energy_density(sig[r, 0], sig[r, 1], sig[r, 2], sig[r, 3],
-                                              mtab[k, E], mtab[k, NU])
+            ps, us = C.compaction(int(mtab[k, KIND]), mtab, k, hist, r)
+            if ps != 0.0:
+                tot += (0.5 * det * energy_density(sig[r, 0] + ps, sig[r, 1] + ps,
+                                                   sig[r, 2] + ps, sig[r, 3], mtab[k, E],
+                                                   mtab[k, NU]) + us * area0[r])
+            else:
+                tot += 0.5 * det * energy_density(sig[r, 0], sig[r, 1], sig[r, 2], sig[r, 3],
+                                                  mtab[k, E], mtab[k, NU])
     return tot
 
 
@@ -372,7 +379,7 @@ def quad_elements(fs, fm, mcon, law, scr, dt, last):
     x, v, sig, hist, f_int = fs.x, fs.v, fs.sig, fs.hist, fs.f_int
     quad, mat, mtab = fm.quad, fm.mat, fm.mtab
     # the elastic energy of σ^n on x^n = x^{n+1} − dt v, before σ is updated
-    eel = quad_elastic_energy(x, v, dt, quad, mat, mtab, sig) if last else 0.0
+    eel = quad_elastic_energy(x, v, dt, quad, mat, mtab, sig, hist, fs.area0) if last else 0.0
     s = sig.reshape(sig.size)
     gather_quads(x, v, quad, scr.X)
     trial_stresses(scr.X, s, scr.T, scr.A, scr.ok, scr.lam, scr.mu, dt)
@@ -418,7 +425,8 @@ DT_FACTOR = 0.95
 def quad_critical_dt(x, quad, mat, mtab, area0, foam_strain):
     """min over quads of h/c_p with h = DT_FACTOR A/(longest diagonal) on ``x`` (A: the quad's
     area, Σ_g A_g), the density ρ_0 A_0/A; quads of a law that crushes are taken compressed
-    uniaxially by ``foam_strain`` (dt × √(1 − ε))."""
+    uniaxially by ``foam_strain`` (dt × √(1 − ε)), and beyond full compaction stiffened by
+    E_c/J (``cst.cst_critical_dt``)."""
     best = 1e300
     for q in range(quad.shape[0]):
         x0 = x[quad[q, 0], 0]
@@ -441,8 +449,14 @@ def quad_critical_dt(x, quad, mat, mtab, area0, foam_strain):
         nu = mtab[k, NU]
         rho = mtab[k, RHO] * a0 / a
         cp = p_wave_speed(E_, nu, rho)
+        lk = int(mtab[k, KIND])
+        if C.crushes(lk):
+            # a fully compacted foam quad: its compaction pressure's tangent E_c/J (cst.py)
+            extra = C.compaction_tangent(lk, mtab, k, a / a0)
+            if extra > 0.0:
+                cp = math.sqrt(cp * cp + extra / rho)
         dte = h / cp
-        if C.crushes(int(mtab[k, KIND])) and foam_strain > 0.0:
+        if C.crushes(lk) and foam_strain > 0.0:
             dte *= math.sqrt(1.0 - foam_strain)
         if dte < best:
             best = dte

@@ -431,7 +431,8 @@ def kinetic_energy(state: FEState) -> float:
 def elastic_energy(model: FEModel, state: FEState) -> float:
     mesh = model.mesh
     return float(element_type(mesh).elastic_energy(state.x, state.v, 0.0, mesh.elements, mesh.mat,
-                                                   model.mtab, state.sig))
+                                                   model.mtab, state.sig, state.hist,
+                                                   state.area0))
 
 
 def momentum(state: FEState) -> np.ndarray:

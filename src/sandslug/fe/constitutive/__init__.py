@@ -89,7 +89,7 @@ for _i, _law in enumerate(LAWS):
 
 __all__ = ["LAWS", "ELASTIC", "FOAM", "J2", "N_CON", "N_HIST", "BY_NAME", "LAW_IDS", "RETURNING",
            "CRUSHES", "constants", "prepare", "yields", "flow", "law_step", "law_returns",
-           "crushes", "crush_strain", "elastic", "foam_overstress", "j2", "Material", "material",
+           "crushes", "crush_strain", "compaction", "compaction_tangent", "elastic", "foam_overstress", "j2", "Material", "material",
            "table", "RHO", "E", "NU", "KIND", "P0", "N_COLS"]
 
 
@@ -188,6 +188,27 @@ def law_returns(T, A, hist, mat, law, mtab, mcon, per):
                         lid, T[o], T[o + 1], T[o + 2], T[o + 3], mtab, mcon, k, hist, r, A[r],
                         dpl, dvi)
     return dpl, dvi
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def compaction(law, mtab, k, hist, e):
+    """(p_s, U_s) of row e (material k of law ``law``): the compaction pressure in its stress
+    σ = σ_skeleton − p_s I and the energy it stores per unit initial volume (the foam's full
+    compaction, :mod:`.foam_overstress`); (0, 0) for every other law. The element loops' elastic
+    energy is ½ σ_s:L:σ_s A + U_s A_0."""
+    if law == FOAM:
+        p = hist[e, foam_overstress.H_PS]
+        return p, foam_overstress.compaction_energy(mtab[k, E], mtab[k, foam_overstress.LNJ_F], p)
+    return 0.0, 0.0
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def compaction_tangent(law, mtab, k, J):
+    """What the critical dt adds to the constrained modulus of a row of law ``law`` at relative
+    volume J: the foam's compaction tangent E_c/J below full compaction, else 0."""
+    if law == FOAM:
+        return foam_overstress.compaction_tangent(mtab, k, J)
+    return 0.0
 
 
 @nb.njit(cache=True, inline="always")

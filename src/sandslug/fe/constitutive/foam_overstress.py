@@ -9,7 +9,19 @@ responds elastically at E_c (docs/paper-notes.md C10; :func:`foam`). The update 
 (backward Euler per component, stable for any η/E_c against dt); the normal components are coupled
 through the elasticity and solved by Gauss–Seidel sweeps.
 
-History: the plastic strains (ε^p_11, ε^p_22, ε^p_33, γ^p_12) in ``hist[e, H_EPS:H_EPS + 4]``.
+**Full compaction** (issue 24; not in the paper): once the foam's relative volume J = V/V_0 falls
+below J_f, the relative volume at which its density reaches the cell-wall solid's (ρ_c/J_f = ρ_s),
+the compacted cell walls carry a pressure in parallel with the skeleton above,
+p_s = E_c (1/J − 1/J_f) (:func:`compaction_pressure`), which grows without bound as J → 0: the
+element cannot be crushed through zero volume by a finite load, whatever E_t. Its bulk tangent
+at J_f, E_c/J_f, is the softest solid the foam's own modulus allows (a cellular solid's modulus is
+at most ρ̄ E_s), and its wave speed √(E_c/ρ_c) is the foam's; J_f defaults to Gibson & Ashby's
+ρ̄ = (1 − ε_D)/1.4 (docs/theory/fe.md, "Full compaction"). J is read from the law's own state:
+tr σ_skeleton/(3K) + tr ε^p = Σ tr D dt = ln J (the predictor and the return change tr σ by
+3K times the trace of their strain increments; rotations keep it).
+
+History: the plastic strains (ε^p_11, ε^p_22, ε^p_33, γ^p_12) in ``hist[e, H_EPS:H_EPS + 4]``,
+the compaction pressure p_s of σ^n in ``hist[e, H_PS]`` (σ = σ_skeleton − p_s I).
 The foam's orthotropic axes stay aligned with the global axes (the plates barely rotate).
 """
 
@@ -20,7 +32,7 @@ import math
 import numba as nb
 
 from ...errors import SandslugError
-from .layout import H_EPS, K0, K_LAM, K_MU, N_EPS, P0, Material, check_elastic, material
+from .layout import E, H_EPS, K0, K_LAM, K_MU, N_EPS, NU, P0, Material, check_elastic, material
 
 LAW_ID = 1
 NAME = "foam"
@@ -29,11 +41,16 @@ Y = P0  # strength Y_i = σ_c of every component (Eq. 3.9)
 EPS_D = P0 + 1  # densification threshold of −ε^p_22, as a logarithmic strain: −ln(1 − ε_D)
 H_T = P0 + 2  # plastic hardening modulus beyond ε_D, dY_2/d(−ε^p_22); inf: lock-up (:func:`foam`)
 ETA = P0 + 3  # viscosity η (Pa s) of the over-stress law (3.9)
+LNJ_F = P0 + 4  # ln J_f, the relative volume of full compaction (−inf: none; :func:`foam`)
 # per-call constants: η/dt and the backward-Euler denominators 1/(C_nn + η/dt),
-# 1/(C_nn + η/dt + H_t), 1/(μ + η/dt)
-KD, IKN, IKNH, IKS = K0, K0 + 1, K0 + 2, K0 + 3
-N_CON = 4
-N_HIST = N_EPS
+# 1/(C_nn + η/dt + H_t), 1/(μ + η/dt); 1/J_f (0: no compaction)
+KD, IKN, IKNH, IKS, IJF = K0, K0 + 1, K0 + 2, K0 + 3, K0 + 4
+N_CON = 5
+H_PS = H_EPS + N_EPS  # history: the compaction pressure p_s of the stress σ^n (Pa)
+N_HIST = N_EPS + 1
+# Gibson & Ashby's densification strain of a foam, ε_D = 1 − 1.4 ρ̄ (Cellular Solids, 2nd ed.,
+# §5.3): the default relative density ρ̄ = J_f = (1 − ε_D)/1.4 of full compaction
+GIBSON_ASHBY = 1.4
 CRUSHES = True  # the critical dt allows for elements crushed towards ε_D
 # how E_t (the paper's "tangent modulus" beyond ε_D) becomes the plastic modulus H_t
 HARDENING = ("tangent", "plastic")
@@ -42,6 +59,7 @@ HARDENING = ("tangent", "plastic")
 def foam(
     density: float, modulus: float, poisson: float, sigma_c: float, eps_D: float,
     E_t: float, eta: float, name: str = "foam", hardening: str = "tangent",
+    compaction: float | None = None,
 ) -> Material:
     """The core of §3.2: isotropic elasticity (Eq. 3.11), over-stress plasticity per component (3.9).
 
@@ -64,6 +82,12 @@ def foam(
     Δc/c of fully crushed foam, Eqs 2.3, 2.5), so the threshold stored is −ln(1 − ε_D): the foam
     densifies when it is crushed to (1 − ε_D) of its thickness. H_t is per unit logarithmic
     plastic strain.
+
+    ``compaction``: J_f, the relative volume V/V_0 at which the cell walls are fully compacted
+    (the relative density ρ_c/ρ_s of the foam); below it the compaction pressure
+    p_s = E_c (1/J − 1/J_f) of the module docstring. None (default): Gibson & Ashby's
+    (1 − ε_D)/1.4; 0: none (the law of the paper, which a soft E_t lets crush through zero
+    volume). It must lie below the densified volume 1 − ε_D.
     """
     check_elastic(density, modulus, poisson)
     if not (sigma_c >= 0 and math.isfinite(sigma_c)):
@@ -75,8 +99,24 @@ def foam(
     if not (eta >= 0 and math.isfinite(eta)):
         raise SandslugError(f"eta = {eta!r} must be >= 0", "core_viscosity")
     H = plastic_modulus(modulus, E_t, hardening)
+    J_f = full_compaction(eps_D) if compaction is None else compaction
+    if not (0 <= J_f < 1.0 - eps_D):
+        raise SandslugError(f"compaction = {J_f!r} must lie in [0, 1 - eps_D = {1 - eps_D:g}) "
+                            f"(the relative volume of full compaction; 0: none)", "compaction")
     return material(name, density, modulus, poisson, LAW_ID,
-                    (sigma_c, -math.log(1.0 - eps_D), H, eta))
+                    (sigma_c, -math.log(1.0 - eps_D), H, eta,
+                     math.log(J_f) if J_f > 0 else -math.inf))
+
+
+def full_compaction(eps_D: float) -> float:
+    """J_f of a foam of nominal densification strain ε_D by Gibson & Ashby's ε_D = 1 − 1.4 ρ̄:
+    (1 − ε_D)/1.4, the relative volume at which its density reaches the cell-wall solid's."""
+    return (1.0 - eps_D) / GIBSON_ASHBY
+
+
+def compaction_volume(row) -> float:
+    """J_f of a foam material row (0: no compaction)."""
+    return math.exp(float(row[LNJ_F]))
 
 
 def plastic_modulus(E_c: float, E_t: float, hardening: str = "tangent") -> float:
@@ -106,6 +146,43 @@ def prepare(mtab, k, dt, mcon):
     mcon[k, IKN] = 1.0 / (lam + 2.0 * mu + kd)
     mcon[k, IKNH] = 1.0 / (lam + 2.0 * mu + kd + mtab[k, H_T])
     mcon[k, IKS] = 1.0 / (mu + kd)
+    mcon[k, IJF] = math.exp(-mtab[k, LNJ_F])
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def log_volume(s11, s22, s33, mtab, k, hist, e):
+    """ln J of element e from its skeleton stress and plastic strains (module docstring):
+    tr σ/(3K) + tr ε^p, 1/(3K) = (1 − 2ν)/E."""
+    return ((s11 + s22 + s33) * ((1.0 - 2.0 * mtab[k, NU]) / mtab[k, E])
+            + hist[e, H_EPS] + hist[e, H_EPS + 1] + hist[e, H_EPS + 2])
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def compaction_pressure(E_c, ijf, lnj):
+    """p_s = E_c (1/J − 1/J_f) for J < J_f (``ijf`` = 1/J_f), else 0."""
+    q = math.exp(-lnj)
+    if q > ijf:
+        return E_c * (q - ijf)
+    return 0.0
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def compaction_energy(E_c, lnjf, p):
+    """The energy the compaction pressure p (> 0) has stored per unit initial volume,
+    ∫_J^{J_f} p_s dJ' = E_c (ln r − 1 + 1/r), r = J_f/J = 1 + p J_f/E_c (0 for p = 0)."""
+    if p == 0.0:
+        return 0.0
+    x = p * math.exp(lnjf) / E_c
+    return E_c * (math.log1p(x) - x / (1.0 + x))
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def compaction_tangent(mtab, k, J):
+    """The compaction pressure's tangent −dp_s/d ln J = E_c/J at relative volume J < J_f (what
+    the critical dt adds to the constrained modulus), else 0."""
+    if J > 0.0 and math.log(J) < mtab[k, LNJ_F]:
+        return mtab[k, E] / J
+    return 0.0
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
@@ -152,7 +229,10 @@ def _flow(se, ep, ik, ikH, Y0, epsD, H, hard):
 
 @nb.njit(cache=True, inline="always")
 def yields(t11, t22, t33, t12, mtab, k, hist, e):
-    """Whether any component of the elastic trial stress exceeds its strength (Eq. 3.9)."""
+    """Whether any component of the elastic trial stress exceeds its strength (Eq. 3.9), or the
+    element is (or comes) below its full compaction J_f (the compaction pressure to update)."""
+    if hist[e, H_PS] != 0.0:
+        return True
     Y0 = mtab[k, Y]
     epsD = mtab[k, EPS_D]
     H = mtab[k, H_T]
@@ -160,7 +240,9 @@ def yields(t11, t22, t33, t12, mtab, k, hist, e):
     Y2 = Y0
     if t22 < 0.0 and -ep2 > epsD:
         Y2 = Y0 + H * (-ep2 - epsD)
-    return abs(t11) > Y0 or abs(t22) > Y2 or abs(t33) > Y0 or abs(t12) > Y0
+    if abs(t11) > Y0 or abs(t22) > Y2 or abs(t33) > Y0 or abs(t12) > Y0:
+        return True
+    return log_volume(t11, t22, t33, mtab, k, hist, e) < mtab[k, LNJ_F]
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
@@ -172,7 +254,19 @@ def flow(t11, t22, t33, t12, mtab, mcon, k, hist, e):
     Decoupled over-stress plasticity (3.9), implicit per component, the normal components
     coupled through the isotropic elasticity (3.11): Gauss–Seidel on the convex backward-Euler
     problem (converges: C is diagonally dominant for ν_c < 1/3 and each sweep minimises exactly
-    along one component)."""
+    along one component).
+
+    The stress it is given and returns is the total σ = σ_skeleton − p_s I: the skeleton's trial
+    stress is ``t + p_s^n`` (p_s^n in ``hist[e, H_PS]``), it flows as above, and p_s^{n+1} of
+    the state's ln J (:func:`log_volume`, which the return leaves unchanged) is subtracted and
+    stored. The plastic work is the skeleton's; p_s is elastic (its energy:
+    :func:`compaction_energy`)."""
+    ps0 = hist[e, H_PS]
+    if ps0 != 0.0:
+        t11 += ps0
+        t22 += ps0
+        t33 += ps0
+    lnj = log_volume(t11, t22, t33, mtab, k, hist, e)
     lam = mcon[k, K_LAM]
     mu = mcon[k, K_MU]
     Y0 = mtab[k, Y]
@@ -205,6 +299,9 @@ def flow(t11, t22, t33, t12, mtab, mcon, k, hist, e):
     t22 -= lam * ptr + 2.0 * mu * p2
     t33 -= lam * ptr + 2.0 * mu * p3
     t12 -= mu * pg
+    wp = 0.0
+    wv = 0.0
+    flowed = False
     if p1 != 0.0 or p2 != 0.0 or p3 != 0.0 or pg != 0.0:
         hist[e, H_EPS] = e1 + p1
         hist[e, H_EPS + 1] = e2 + p2
@@ -212,8 +309,14 @@ def flow(t11, t22, t33, t12, mtab, mcon, k, hist, e):
         hist[e, H_EPS + 3] += pg
         wp = t11 * p1 + t22 * p2 + t33 * p3 + t12 * pg
         wv = kd * (p1 * p1 + p2 * p2 + p3 * p3 + pg * pg)
-        return t11, t22, t33, t12, wp, wv, True
-    return t11, t22, t33, t12, 0.0, 0.0, False
+        flowed = True
+    if lnj < mtab[k, LNJ_F] or ps0 != 0.0:
+        ps = compaction_pressure(mtab[k, E], mcon[k, IJF], lnj)
+        hist[e, H_PS] = ps
+        t11 -= ps
+        t22 -= ps
+        t33 -= ps
+    return t11, t22, t33, t12, wp, wv, flowed
 
 
 def crush_strain(row) -> float:
