@@ -53,14 +53,13 @@ def test_full_compaction_defaults_to_gibson_ashby_and_is_checked():
     assert F.compaction_tangent(mtab, 0, 0.15) == 0.0
 
 
-def _driven(strain, E_t=0.0, v=2.0, compaction=None):
+def _driven(strain, E_t=0.0, v=2.0, compaction=None, element="cst"):
     """One cell (four CSTs), sides held (uniaxial strain), the top driven down at v through the
     nominal ``strain``, dt from the current state every chunk (as the coupled stepper does)."""
     foam = _foam(E_t, compaction=compaction)
-    mesh = structured_mesh(H, [Layer(H, 1, 0)], H)
+    mesh = structured_mesh(H, [Layer(H, 1, 0)], H, element=element)
     model = S.FEModel(mesh, [foam], make_supports(mesh, "attached", drive_top=-v))
     st = S.init_state(model)
-    W = 0.0
     while True:
         eps = 1.0 - st.x[mesh.top_nodes, 1].mean() / H
         if eps >= strain - 1e-9:
@@ -164,3 +163,39 @@ def test_the_compaction_leaves_a_core_above_it_bit_for_bit():
     assert np.all(_current_areas(m1, a.x) / a.area0 > J_F)
     assert np.array_equal(a.sig, b.sig) and np.array_equal(a.hist, b.hist)
     assert np.array_equal(a.x, b.x)
+
+
+def test_the_quad_carries_the_same_compaction_and_balances_its_energy():
+    # the selectively integrated quad: the same law at each Gauss point, the same energy terms
+    mesh, model, st = _driven(0.9, element="quad")
+    J = mesh.element_areas(st.x) / st.area0.reshape(-1, 4).sum(axis=1)
+    assert np.all(J > 0)
+    ps = EC * (1.0 / J.mean() - 1.0 / J_F)
+    assert st.hist[:, F.H_PS] == pytest.approx(ps, rel=5e-3)
+    assert -st.sig[:, 1].mean() == pytest.approx(SC + ps, rel=5e-3)
+    en = S.energies(model, st)
+    stored = en["kinetic"] + en["elastic"] + en["plastic"] + en["viscous"]
+    assert stored == pytest.approx(en["external_work"], rel=2e-3)
+    assert S.elastic_energy(model, st) == pytest.approx(
+        EC * (math.log(J_F / J.mean()) - 1 + J.mean() / J_F) * H * H, rel=0.02)
+
+
+@pytest.mark.slow
+def test_the_designers_h200_plate_completes_for_every_E_t_in_order():
+    # issue 24: 1 mm steel on 20 mm of divinycell-h200, a 30 mm slug at 300 m/s (a 4 mm slug
+    # here, for time). E_t = 0.1 E_c used to invert a core element; now every E_t completes, no
+    # core element below zero volume, and a softer densified core crushes further
+    from pathlib import Path
+
+    from sandslug.scenarios.coupled import run_coupled
+    from sandslug.spec import load_spec_file, with_overrides
+
+    base = load_spec_file(Path(__file__).parents[1] / "examples" / "h200-plate.toml")
+    eps = {}
+    for E_t in (31e6, 155e6, None):
+        s = with_overrides(base, {"sand": {"width": 4e-3}, "target": {"hardening_modulus": E_t}})
+        r = run_coupled(s)  # no BlowUpError
+        assert r.info["momentum_balance_error"] < 1e-9
+        eps[E_t] = float(np.max(r.history["eps_c"]))
+        assert 1 - (1 - EPS_D) / 1.4 - 0.01 < eps[E_t] < 0.93  # stopped near full compaction
+    assert eps[31e6] >= eps[155e6] >= eps[None], eps
