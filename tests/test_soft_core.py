@@ -192,10 +192,10 @@ def test_the_designers_h200_plate_completes_for_every_E_t_in_order():
 
     base = load_spec_file(Path(__file__).parents[1] / "examples" / "h200-plate.toml")
     eps = {}
-    for E_t in (31e6, 155e6, None):
+    for E_t in (0.0, 31e6, 155e6, None):
         s = with_overrides(base, {"sand": {"width": 4e-3}, "target": {"hardening_modulus": E_t}})
         r = run_coupled(s)  # no BlowUpError
         assert r.info["momentum_balance_error"] < 1e-9
         eps[E_t] = float(np.max(r.history["eps_c"]))
         assert 1 - (1 - EPS_D) / 1.4 - 0.01 < eps[E_t] < 0.93  # stopped near full compaction
-    assert eps[31e6] >= eps[155e6] >= eps[None], eps
+    assert eps[0.0] >= eps[31e6] >= eps[155e6] >= eps[None], eps
