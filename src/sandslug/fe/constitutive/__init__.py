@@ -89,8 +89,9 @@ for _i, _law in enumerate(LAWS):
 
 __all__ = ["LAWS", "ELASTIC", "FOAM", "J2", "N_CON", "N_HIST", "BY_NAME", "LAW_IDS", "RETURNING",
            "CRUSHES", "constants", "prepare", "yields", "flow", "law_step", "law_returns",
-           "crushes", "crush_strain", "compaction", "compaction_tangent", "elastic", "foam_overstress", "j2", "Material", "material",
-           "table", "RHO", "E", "NU", "KIND", "P0", "N_COLS"]
+           "crushes", "crush_strain", "compaction", "compaction_tangent", "elastic",
+           "foam_overstress", "j2", "Material", "material", "table", "RHO", "E", "NU", "KIND",
+           "P0", "N_COLS"]
 
 
 # --------------------------------------------------------------------------------------------

@@ -32,7 +32,7 @@ import math
 import numba as nb
 
 from ...errors import SandslugError
-from .layout import E, H_EPS, K0, K_LAM, K_MU, N_EPS, NU, P0, Material, check_elastic, material
+from .layout import E, H_EPS, K0, K_LAM, K_MU, N_EPS, P0, Material, check_elastic, material
 
 LAW_ID = 1
 NAME = "foam"
@@ -42,6 +42,7 @@ EPS_D = P0 + 1  # densification threshold of −ε^p_22, as a logarithmic strain
 H_T = P0 + 2  # plastic hardening modulus beyond ε_D, dY_2/d(−ε^p_22); inf: lock-up (:func:`foam`)
 ETA = P0 + 3  # viscosity η (Pa s) of the over-stress law (3.9)
 LNJ_F = P0 + 4  # ln J_f, the relative volume of full compaction (−inf: none; :func:`foam`)
+I3K = P0 + 5  # 1/(3K) = (1 − 2ν_c)/E_c, the bulk compliance (ln J from the stress: log_volume)
 # per-call constants: η/dt and the backward-Euler denominators 1/(C_nn + η/dt),
 # 1/(C_nn + η/dt + H_t), 1/(μ + η/dt); 1/J_f (0: no compaction)
 KD, IKN, IKNH, IKS, IJF = K0, K0 + 1, K0 + 2, K0 + 3, K0 + 4
@@ -105,7 +106,7 @@ def foam(
                             f"(the relative volume of full compaction; 0: none)", "compaction")
     return material(name, density, modulus, poisson, LAW_ID,
                     (sigma_c, -math.log(1.0 - eps_D), H, eta,
-                     math.log(J_f) if J_f > 0 else -math.inf))
+                     math.log(J_f) if J_f > 0 else -math.inf, (1.0 - 2.0 * poisson) / modulus))
 
 
 def full_compaction(eps_D: float) -> float:
@@ -153,7 +154,7 @@ def prepare(mtab, k, dt, mcon):
 def log_volume(s11, s22, s33, mtab, k, hist, e):
     """ln J of element e from its skeleton stress and plastic strains (module docstring):
     tr σ/(3K) + tr ε^p, 1/(3K) = (1 − 2ν)/E."""
-    return ((s11 + s22 + s33) * ((1.0 - 2.0 * mtab[k, NU]) / mtab[k, E])
+    return ((s11 + s22 + s33) * mtab[k, I3K]
             + hist[e, H_EPS] + hist[e, H_EPS + 1] + hist[e, H_EPS + 2])
 
 

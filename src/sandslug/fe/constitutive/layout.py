@@ -12,7 +12,7 @@ col   name     meaning
 1     E        Young's modulus (E or E_c); every law's elasticity is isotropic (Eq. 3.11)
 2     NU       Poisson's ratio (ν or ν_c)
 3     KIND     the law's id (``LAW_ID`` of its module, see the registry in ``__init__``)
-4–8   P0 + i   the law's parameters
+4–9   P0 + i   the law's parameters
 ===== ======== ===============================================================================
 
 **Per-call constants** ``mcon`` (n_materials, N_CON): what a law derives from its row and dt once
@@ -37,7 +37,7 @@ from ...errors import SandslugError
 # the material table: common columns, then the law's parameters
 RHO, E, NU, KIND = range(4)
 P0 = 4
-N_COLS = 9
+N_COLS = 10
 # per-call constants
 K_LAM, K_MU = 0, 1
 K0 = 2
