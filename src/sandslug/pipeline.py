@@ -195,8 +195,9 @@ def blowup_hint(sp: S.Spec, err: BlowUpError) -> str:
         t = sp.target
         rows = (f", or refine the core (target.core_layers = {t.core_layers})"
                 if "core_layers" in type(t).model_fields else "")
-        return (f"likely cause: a core element crushed through (its shock too sharp for the "
-                f"mesh, or a very soft densified core: target.hardening_modulus); {dt}{rows}")
+        return (f"likely cause: a core element crushed through within a step (its shock too "
+                f"sharp for the mesh; full compaction keeps a densified core from inverting, "
+                f"docs/theory/fe.md); {dt}{rows}")
     if err.element is not None:
         return f"likely cause: the time step for the structure's deformation; {dt}"
     return f"likely cause: an unstable time step; {dt}"
