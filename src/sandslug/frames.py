@@ -130,7 +130,7 @@ def snapshot_png(fr: Frame, path: Path, time_unit: float, field: str | None = No
     fig, ax = plt.subplots(figsize=(9.0, 4.2) if wide else (4.0, 6.6), layout="constrained")
     bars = []
     # a beam: x_1 from mid-span (the mesh is in the slug's frame)
-    x_mid = 0.5 * (fr.nodes[:, 0].min() + fr.nodes[:, 0].max()) if wide else 0.0
+    x_mid = 0.5 * (fr.nodes[:, 0].min() + fr.nodes[:, 0].max()) if wide and not fr.labels else 0.0
     if fr.nodes is not None:
         tri, owner = fr.plot_triangles()
         X, Y = (fr.nodes[:, 0] - x_mid) * 1e3, fr.nodes[:, 1] * 1e3
@@ -159,7 +159,8 @@ def snapshot_png(fr: Frame, path: Path, time_unit: float, field: str | None = No
                                offsets=(xy - [x_mid, 0.0]) * 1e3,
                                offset_transform=ax.transData, array=speed, cmap="magma_r")
         ax.add_collection(ec)
-        bars.append((ec, r"disc speed $|v|$ (m/s)"))
+        bars.append((ec, r"sphere speed $|v|$ (m/s)" if fr.disc_x.shape[1] == 3
+                     else r"disc speed $|v|$ (m/s)"))
         ax.autoscale_view()
     for art, label in bars:
         cb = fig.colorbar(art, ax=ax, location="bottom", shrink=0.85, aspect=30, pad=0.02)
@@ -173,8 +174,12 @@ def snapshot_png(fr: Frame, path: Path, time_unit: float, field: str | None = No
         pad = 0.1 * (x1 - x0)
         ax.set_xlim(x0 - pad, x1 + pad)
         ax.set_ylim(y0 - pad, max(y1 + 2 * pad, y0 + 0.35 * (x1 - x0)))
-    ax.set_xlabel(r"$x_1$ from mid-span (mm)" if wide else r"$x_1$ (mm)")
-    ax.set_ylabel(r"$x_2$ (mm)")
+    if fr.labels:  # a 3D section: its own axes
+        ax.set_xlabel(fr.labels[0])
+        ax.set_ylabel(fr.labels[1])
+    else:
+        ax.set_xlabel(r"$x_1$ from mid-span (mm)" if wide else r"$x_1$ (mm)")
+        ax.set_ylabel(r"$x_2$ (mm)")
     ax.set_title(rf"$t$ = {fr.t * 1e3:.4g} ms, $\bar t$ = {fr.t / time_unit:.3f}", fontsize=10)
     savefig(fig, path, dpi=110)
     plt.close(fig)

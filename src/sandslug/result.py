@@ -31,6 +31,7 @@ class Frame:
     quads: Optional[np.ndarray] = None  # (Nq, 4) int, a quadrilateral mesh (then no triangles)
     hexes: Optional[np.ndarray] = None  # (Nh, 8) int, a 3D hexahedral mesh (nodes (Nn, 3))
     picture: Optional["Frame"] = None  # a 2D frame to draw instead (a 3D mesh's section)
+    labels: Optional[tuple] = None  # (x, y) axis labels of a section (then x is drawn as it is)
     # the structure the scenario built: its undeformed nodes (Nn, 2 or 3) and a material id per cell
     reference: Optional[np.ndarray] = None
     cell_material: Optional[np.ndarray] = None

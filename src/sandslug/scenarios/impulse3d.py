@@ -47,7 +47,8 @@ def section_frame(model: S3.FE3Model, x: np.ndarray, cell: dict, t: float) -> Fr
     a, b, c, d = (p[quads[:, i]] for i in range(4))
     area = (c[:, 0] - a[:, 0]) * (d[:, 1] - b[:, 1]) - (d[:, 0] - b[:, 0]) * (c[:, 1] - a[:, 1])
     quads[area < 0] = quads[area < 0][:, ::-1]
-    return Frame(t=t, nodes=p, quads=quads, cell_data={k: np.asarray(v)[o] for k, v in cell.items()})
+    return Frame(t=t, nodes=p, quads=quads, cell_data={k: np.asarray(v)[o] for k, v in cell.items()},
+                 labels=(r"$x_1$, from the plate's axis (mm), section $x_2$ = 0", r"$x_3$ (mm)"))
 
 
 def deflection_profile(model: S3.FE3Model, x0: np.ndarray, x: np.ndarray,
