@@ -164,11 +164,19 @@ def test_plate_impulse_3d_preset_end_to_end(cli, tmp_path):
     assert (out / "history.png").exists()
 
 
-def test_3d_plate_refuses_sand_loads(cli, tmp_path):
-    r = cli("simulate", "--preset", "plate-impulse-3d", "--set", "run.load=\"sand\"",
-            "--out", tmp_path / "x")
-    assert r.returncode == 2
-    assert "3D sand coupling" in r.stderr and "Traceback" not in r.stderr
+@pytest.mark.parametrize("sets, says", [
+    (["run.load=\"pulse\""], "takes run.load = \"impulse\" or \"sand\""),
+    (["run.load=\"sand\"", "target.initial_velocity=0.0"], "give sand.dimension = 3"),
+    (["run.load=\"sand\"", "sand.dimension=3"], "target.initial_velocity"),
+])
+def test_3d_plate_refuses_what_it_cannot_take(cli, tmp_path, sets, says):
+    """A pulse, 2D sand, or an initial velocity beside the sand: one line naming the key."""
+    args = [a for kv in sets for a in ("--set", kv)]
+    r = cli("simulate", "--preset", "plate-impulse-3d", *args, "--out", tmp_path / "x")
+    assert r.returncode == 2, r.stderr
+    assert says in r.stderr and "Traceback" not in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "x").exists()
 
 
 def test_buffer_plate_3d_face_crushes_the_core_onto_the_foundation():

@@ -294,8 +294,10 @@ def write_run(out: str | Path, spec: Spec, result: SimResult, wall_time_s: float
     io.write_json(out / "summary.json", summary)
     title = f"{spec.name} ({spec.target.label()})"
     if "w_mid" in h:
+        plate = spec.target.dimension == 3
         plots.beam_figure(h, out / "history.png", title, impulse=spec.run.load == "impulse",
-                          what="plate" if spec.target.dimension == 3 else "beam")
+                          on="plate" if plate else "beam",
+                          where="on the axis" if plate else "at mid-span")
     else:
         plots.run_figure(h, out / "history.png", title=title, lumped=lumped,
                          eps_s=spec.sand.eps_s)

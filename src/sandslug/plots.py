@@ -75,18 +75,17 @@ def run_figure(h: dict, path: str | Path, title: str = "", lumped=None, eps_s: f
 
 
 def beam_figure(h: dict, path: str | Path, title: str = "", impulse: bool = False,
-                what: str = "beam"):
+                on: str = "beam", where: str = "at mid-span"):
     """A beam run at a glance, against t in ms: the pressures (sand runs) and I_t/I_0, the
     mid-span deflections w_mid (back face) and w_front (front face) in mm, and a sandwich's core
-    crush at mid-span; ``what = "plate"``: a 3D plate, its deflections on its axis."""
-    where = "mid-span" if what == "beam" else "on the axis"
+    crush at mid-span (``on``, ``where``: a 3D plate's "plate", "on the axis")."""
     has_core = "core_crush_mid" in h
     n = 3 if has_core else 2
     fig, axes = _stack(n)
     t = np.asarray(h["t"]) * 1e3
     ax = axes[0]
     if not impulse:
-        ax.plot(t, h["p_f_bar"], lw=0.8, label=rf"$\bar p_f$ (sand on the {what})")
+        ax.plot(t, h["p_f_bar"], lw=0.8, label=rf"$\bar p_f$ (sand on the {on})")
     ax.plot(t, h["I_t_over_I0"], color="C2", lw=1.0, label=r"$I_t/I_0$ (supports)")
     ax.axhline(1.0, color="grey", lw=0.6, ls="--", label=r"$I_0$")
     _panel(ax, r"$I_t/I_0$" if impulse else r"$\bar p_f$,  $I_t/I_0$")
@@ -95,7 +94,7 @@ def beam_figure(h: dict, path: str | Path, title: str = "", impulse: bool = Fals
     if "w_front" in h:
         ax.plot(t, np.asarray(h["w_front"]) * 1e3, color="C1", lw=0.8, ls="--",
                 label=r"$w_{front}$ (front face)")
-    _panel(ax, f"deflection {where} (mm)" if what != "beam" else "mid-span deflection (mm)")
+    _panel(ax, f"deflection {where} (mm)")
     if has_core:
         ax = axes[2]
         ax.plot(t, np.asarray(h["core_crush_mid"]) * 1e3, color="C4", lw=1.0,

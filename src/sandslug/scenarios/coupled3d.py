@@ -60,6 +60,10 @@ class Coupled3DStepper:
         if sand.dimension != 3:
             raise SpecError(f"a {target.kind} target is struck by 3D sand: give "
                             "sand.dimension = 3", "sand.dimension")
+        if target.initial_velocity:
+            raise SpecError(f"target.initial_velocity = {target.initial_velocity:g} m/s is the "
+                            "impulse load's: with run.load = \"sand\" leave it out",
+                            "target.initial_velocity")
         if sand.shape != "cylinder":
             raise SpecError(f"sand.shape = {sand.shape!r}: a 3D plate is struck by a cylindrical "
                             "slug (shape = \"cylinder\")", "sand.shape")
