@@ -162,3 +162,21 @@ def test_thread_count_changes_no_bit():
         out.append(r.stdout.split())
     assert [o[0] for o in out] == ["1", "2"]
     assert out[0][1] == out[1][1]
+
+
+def test_checkpoint_continues_bit_for_bit():
+    """state() → a new stepper's restore() → the same bits as the run that went on."""
+    d = {"name": "t", "sand": {**SAND, "symmetry": "quarter", "width": 10e-3, "height": 4e-3},
+         "target": {**PLATE, "symmetry": "quarter", "shape": "circular", "radius": 0.02}}
+    sp = spec_from_dict(d)
+    a = Coupled3DStepper(sp)
+    a.advance(60, 1.0)
+    saved = {k: np.array(v) for k, v in a.state().items()}
+    a.advance(60, 1.0)
+    b = Coupled3DStepper(sp)
+    b.restore(saved)
+    b.advance(60, 1.0)
+    for x, y in ((a.s.x, b.s.x), (a.s.v, b.s.v), (a.fe.x, b.fe.x), (a.fe.v, b.fe.v),
+                 (a.J_node, b.J_node), (a.J_lag, b.J_lag)):
+        assert np.array_equal(x, y)
+    assert a.t == b.t and a.momentum_error() < 1e-12
