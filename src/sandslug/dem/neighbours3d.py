@@ -6,9 +6,12 @@ passes over the spheres (count, then fill at each sphere's offset), so its order
 not depend on the number of threads; the tangential spring of each record survives a rebuild
 (merged from the old list by key).
 
-Displacement criterion (as :mod:`.neighbours`): the list stays valid while the half-diagonal of
-the bounding box of all displacements since the build is below skin/2; with mirror planes the box
-also holds the reflected displacements, which bounds the images' relative motion too.
+Displacement criterion: the list stays valid while every displacement since the build lies within
+skin/2 of one common vector c (then any two differ by less than the skin); c is the centre of the
+bounding box of the displacements, so this never asks for a rebuild before the half-diagonal
+criterion of :mod:`.neighbours` would. With mirror planes the box also holds the reflected
+displacements, so c has no component normal to a mirror and a reflected displacement is as far
+from c as the displacement itself: the images' relative motion is bounded too.
 """
 
 from __future__ import annotations
@@ -40,30 +43,36 @@ class Grid(NamedTuple):
 
 
 @njit(cache=True)
-def displacement_halfdiag3(x, x_ref, mirror_x, mirror_y):
-    """Half-diagonal of the bounding box of x − x_ref (and of its reflections across the mirror
-    planes): see the module docstring."""
+def displacement_radius3(x, x_ref, mirror_x, mirror_y):
+    """max_i |(x_i − x_ref,i) − c|, c the centre of the bounding box of the displacements (and of
+    their reflections across the mirror planes): see the module docstring."""
     n = x.shape[0]
     if n == 0:
         return 0.0
-    lo = np.empty(3)
-    hi = np.empty(3)
-    for a in range(3):
-        lo[a] = hi[a] = x[0, a] - x_ref[0, a]
+    lo0 = hi0 = x[0, 0] - x_ref[0, 0]
+    lo1 = hi1 = x[0, 1] - x_ref[0, 1]
+    lo2 = hi2 = x[0, 2] - x_ref[0, 2]
     for i in range(1, n):
-        for a in range(3):
-            d = x[i, a] - x_ref[i, a]
-            if d < lo[a]:
-                lo[a] = d
-            elif d > hi[a]:
-                hi[a] = d
-    if mirror_x:
-        m = max(abs(lo[0]), abs(hi[0]))
-        lo[0], hi[0] = -m, m
-    if mirror_y:
-        m = max(abs(lo[1]), abs(hi[1]))
-        lo[1], hi[1] = -m, m
-    return 0.5 * math.sqrt((hi[0] - lo[0]) ** 2 + (hi[1] - lo[1]) ** 2 + (hi[2] - lo[2]) ** 2)
+        d0 = x[i, 0] - x_ref[i, 0]
+        d1 = x[i, 1] - x_ref[i, 1]
+        d2 = x[i, 2] - x_ref[i, 2]
+        lo0 = min(lo0, d0)
+        hi0 = max(hi0, d0)
+        lo1 = min(lo1, d1)
+        hi1 = max(hi1, d1)
+        lo2 = min(lo2, d2)
+        hi2 = max(hi2, d2)
+    # with a mirror the box is symmetric about 0 on that axis, so c_a = 0 there
+    c0 = 0.0 if mirror_x else 0.5 * (lo0 + hi0)
+    c1 = 0.0 if mirror_y else 0.5 * (lo1 + hi1)
+    c2 = 0.5 * (lo2 + hi2)
+    most = 0.0
+    for i in range(n):
+        d0 = x[i, 0] - x_ref[i, 0] - c0
+        d1 = x[i, 1] - x_ref[i, 1] - c1
+        d2 = x[i, 2] - x_ref[i, 2] - c2
+        most = max(most, d0 * d0 + d1 * d1 + d2 * d2)
+    return math.sqrt(most)
 
 
 @njit(cache=True)
@@ -143,22 +152,22 @@ def make_grid(x, r, box):
 
 
 @njit(cache=True)
-def _candidates(i, img, x, r, box, start, order, gi, gf, rmax, out_key, k0, write):
-    """The records (j, img) of sphere i for one image kind: their number, and with ``write``
-    their keys 4 j + img into out_key[k0:]. The grid as plain arrays (no allocation, no
-    NamedTuple of arrays: this runs once per sphere and image in a parallel loop): gi = n (3),
-    noff (3), per (3), offs (9); gf = cs (3), lo (3)."""
-    q0 = x[i, 0]
-    q1 = x[i, 1]
-    q2 = x[i, 2]
-    cut = r[i] + rmax + box.skin
+def _candidates(i, img, q0, q1, q2, ri, rmax, xs, rs, order, start, box, gi, gf, buf, c):
+    """Sphere i's records (j, img) for one image kind appended to its row of ``buf`` from
+    column c on: returns c + their number. The row holds buf.shape[1] − 1 keys 4 j + img; past
+    that the count goes on but the keys land in the last column (the caller then searches again
+    with wider rows). xs, rs: the positions and radii in cell order (``order``), so the spheres
+    of a row of cells are contiguous; q sphere i's centre, ri its radius. The grid as plain arrays (this
+    runs once per sphere and image in a parallel loop): gi = n (3), noff (3), per (3),
+    offs (9); gf = cs (3), lo (3)."""
+    cut = ri + rmax + box.skin
     if img & 1:
         if q0 > cut:
-            return 0
+            return c
         q0 = -q0
     if img & 2:
         if q1 > cut:
-            return 0
+            return c
         q1 = -q1
     nx = gi[0]
     ny = gi[1]
@@ -168,7 +177,7 @@ def _candidates(i, img, x, r, box, start, order, gi, gf, rmax, out_key, k0, writ
     c2 = min(max(int((q2 - gf[5]) / gf[2]), 0), nz - 1)
     perx = gi[6] != 0
     pery = gi[7] != 0
-    nb = 0
+    last = buf.shape[1] - 1
     for oz in range(gi[5]):
         zz = c2 + gi[15 + oz]
         if zz < 0 or zz >= nz:
@@ -186,23 +195,22 @@ def _candidates(i, img, x, r, box, start, order, gi, gf, rmax, out_key, k0, writ
                 elif xx < 0 or xx >= nx:
                     continue
                 cc = (zz * ny + yy) * nx + xx
+                # branch-free (whether j > i and whether it is near are unpredictable): the key
+                # goes to the next free column and is kept only if the record exists
                 for s in range(start[cc], start[cc + 1]):
                     j = order[s]
-                    if img == 0 and j <= i:
-                        continue
-                    d0 = q0 - x[j, 0]
-                    d1 = q1 - x[j, 1]
-                    d2 = q2 - x[j, 2]
+                    d0 = q0 - xs[s, 0]
+                    d1 = q1 - xs[s, 1]
+                    d2 = q2 - xs[s, 2]
                     if box.periodic_x:
                         d0 -= box.lx * np.rint(d0 / box.lx)
                     if box.periodic_y:
                         d1 -= box.ly * np.rint(d1 / box.ly)
-                    rc = r[i] + r[j] + box.skin
-                    if d0 * d0 + d1 * d1 + d2 * d2 < rc * rc:
-                        if write:
-                            out_key[k0 + nb] = 4 * j + img
-                        nb += 1
-    return nb
+                    rc = ri + rs[s] + box.skin
+                    hit = (d0 * d0 + d1 * d1 + d2 * d2 < rc * rc) & ((img != 0) | (j > i))
+                    buf[i, min(c, last)] = 4 * j + img
+                    c += np.int64(hit)
+    return c
 
 
 @njit(cache=True)
@@ -237,78 +245,92 @@ def _image_kind(box, a):
 
 
 @njit(parallel=True, cache=True)
-def _count_pass(x, r, box, start, order, gi, gf):
-    """Pass 1: the number of records of each sphere, as CSR offsets (N+1)."""
+def _search_pass(x, r, xs, rs, order, start, box, gi, gf, buf, cnt):
+    """The one search: each sphere's keys into its row of buf, sorted (insertion sort: short
+    rows), their number into cnt[i + 1]. Returns the largest number (> buf.shape[1] − 1: the
+    rows were too narrow, search again)."""
     n = x.shape[0]
     rmax = r.max()
     nimg = _n_images(box)
-    dummy = np.empty(0, np.int64)
-    cnt = np.zeros(n + 1, np.int64)
+    most = np.zeros(n, np.int64)
     for i in prange(n):
         c = 0
         for a in range(nimg):
-            c += _candidates(i, _image_kind(box, a), x, r, box, start, order, gi, gf, rmax,
-                             dummy, 0, False)
+            c = _candidates(i, _image_kind(box, a), x[i, 0], x[i, 1], x[i, 2], r[i], rmax, xs, rs,
+                            order, start, box, gi, gf, buf, c)
         cnt[i + 1] = c
-    return np.cumsum(cnt)
+        most[i] = c
+        if c < buf.shape[1]:
+            for a in range(1, c):
+                kk = buf[i, a]
+                b = a - 1
+                while b >= 0 and buf[i, b] > kk:
+                    buf[i, b + 1] = buf[i, b]
+                    b -= 1
+                buf[i, b + 1] = kk
+    return most.max() if n else 0
 
 
 @njit(parallel=True, cache=True)
-def _fill_pass(x, r, box, grid, istart, old, pi, pj, img, xi):
-    """Pass 2: each sphere's records at its offset, sorted by key 4 j + img, springs of the old
-    list merged in by key."""
-    n = x.shape[0]
-    rmax = r.max()
-    nimg = _n_images(box)
-    key = np.empty(istart[n], np.int64)
-    start, order, gi, gf = grid
-    opj = old.pj
-    oimg = old.img
-    ost = old.istart
-    oxi = old.xi
-    okey = 4 * opj + oimg
-    for i in prange(n):
+def _fill_pass(buf, istart, ost, opj, oimg, oxi, pi, pj, img, xi):
+    """Each sphere's sorted keys at its offset, springs of the old list merged in by key."""
+    for i in prange(istart.shape[0] - 1):
         k0 = istart[i]
-        c = 0
-        for a in range(nimg):
-            c += _candidates(i, _image_kind(box, a), x, r, box, start, order, gi, gf, rmax, key,
-                             k0 + c, True)
-        for a in range(k0 + 1, k0 + c):  # insertion sort: short lists
-            kk = key[a]
-            b = a - 1
-            while b >= k0 and key[b] > kk:
-                key[b + 1] = key[b]
-                b -= 1
-            key[b + 1] = kk
         ko = ost[i]
         kend = ost[i + 1]
-        for a in range(k0, k0 + c):
-            pi[a] = i
-            pj[a] = key[a] // 4
-            img[a] = key[a] % 4
-            while ko < kend and okey[ko] < key[a]:
+        for a in range(istart[i + 1] - k0):
+            key = buf[i, a]
+            k = k0 + a
+            pi[k] = i
+            pj[k] = key // 4
+            img[k] = key % 4
+            while ko < kend and 4 * opj[ko] + oimg[ko] < key:
                 ko += 1
-            if ko < kend and okey[ko] == key[a]:
-                xi[a, 0] = oxi[ko, 0]
-                xi[a, 1] = oxi[ko, 1]
-                xi[a, 2] = oxi[ko, 2]
+            if ko < kend and 4 * opj[ko] + oimg[ko] == key:
+                xi[k, 0] = oxi[ko, 0]
+                xi[k, 1] = oxi[ko, 1]
+                xi[k, 2] = oxi[ko, 2]
+            else:
+                xi[k, 0] = 0.0
+                xi[k, 1] = 0.0
+                xi[k, 2] = 0.0
 
 
 @njit(cache=True)
 def build_pairs3(x, r, box, old):
     """The new record list for positions x (periodic axes already wrapped); springs of ``old``
     (a Pairs3) carried over by key. Returns a Pairs3 with x_ref = old.x_ref (the caller sets it).
-    """
+    One search of the cells into rows of keys as wide as the old list's widest (plus room),
+    widened and repeated only if a sphere has more; then the rows are packed at their prefix
+    sums."""
     n = x.shape[0]
     g = make_grid(x, r, box)
     gi, gf = _grid_arrays(g)
-    istart = _count_pass(x, r, box, g.start, g.order, gi, gf)
+    xs = np.empty((n, 3))
+    rs = np.empty(n)
+    for s in range(n):
+        j = g.order[s]
+        xs[s, 0] = x[j, 0]
+        xs[s, 1] = x[j, 1]
+        xs[s, 2] = x[j, 2]
+        rs[s] = r[j]
+    width = 16
+    for i in range(n):
+        width = max(width, old.istart[i + 1] - old.istart[i] + 8)
+    cnt = np.zeros(n + 1, np.int64)
+    while True:
+        buf = np.empty((n, width + 1), np.int64)
+        most = _search_pass(x, r, xs, rs, g.order, g.start, box, gi, gf, buf, cnt)
+        if most <= width:
+            break
+        width = most
+    istart = np.cumsum(cnt)
     K = istart[n]
     pi = np.empty(K, np.int64)
     pj = np.empty(K, np.int64)
     img = np.empty(K, np.int64)
-    xi = np.zeros((K, 3))
-    _fill_pass(x, r, box, (g.start, g.order, gi, gf), istart, old, pi, pj, img, xi)
+    xi = np.empty((K, 3))
+    _fill_pass(buf, istart, old.istart, old.pj, old.img, old.xi, pi, pj, img, xi)
     # the real records by their j (ascending record index): the gather's fixed order
     tc = np.zeros(n + 1, np.int64)
     for k in range(K):
