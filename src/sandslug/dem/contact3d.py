@@ -235,17 +235,15 @@ def gather(d, p, walls, pl, law_w, dt):
     _planes_par(d.x, d.v, d.w, d.r, d.m, d.f, d.tq, walls.xiw, walls.fb, walls.ttouch,
                 pl.plane, pl.disc, law_w, dt)
     fb = walls.fb
-    for b in range(fb.shape[1]):
-        s0 = 0.0
-        s1 = 0.0
-        s2 = 0.0
-        for i in range(n):
-            s0 -= fb[i, b, 0]
-            s1 -= fb[i, b, 1]
-            s2 -= fb[i, b, 2]
-        walls.fwall[b, 0] = s0
-        walls.fwall[b, 1] = s1
-        walls.fwall[b, 2] = s2
+    fw = walls.fwall
+    nb = fb.shape[1]
+    for b in range(nb):
+        for c in range(3):
+            fw[b, c] = 0.0
+    for i in range(n):  # one pass over fb, each boundary's sum still in sphere order
+        for b in range(nb):
+            for c in range(3):
+                fw[b, c] -= fb[i, b, c]
     return int(walls.ttouch.sum())
 
 

@@ -188,16 +188,19 @@ def _candidates(i, img, q0, q1, q2, ri, rmax, xs, rs, order, start, box, gi, gf,
                 yy = yy % ny
             elif yy < 0 or yy >= ny:
                 continue
-            for ox in range(gi[3]):
-                xx = c0 + gi[9 + ox]
+            row = (zz * ny + yy) * nx
+            # a non-periodic x_1: the row's cells c0 − 1 … c0 + 1 are one run of the order
+            for ox in range(gi[3] if perx else 1):
                 if perx:
-                    xx = xx % nx
-                elif xx < 0 or xx >= nx:
-                    continue
-                cc = (zz * ny + yy) * nx + xx
+                    xx = row + (c0 + gi[9 + ox]) % nx
+                    sa = start[xx]
+                    sb = start[xx + 1]
+                else:
+                    sa = start[row + max(c0 - 1, 0)]
+                    sb = start[row + min(c0 + 1, nx - 1) + 1]
                 # branch-free (whether j > i and whether it is near are unpredictable): the key
                 # goes to the next free column and is kept only if the record exists
-                for s in range(start[cc], start[cc + 1]):
+                for s in range(sa, sb):
                     j = order[s]
                     d0 = q0 - xs[s, 0]
                     d1 = q1 - xs[s, 1]
