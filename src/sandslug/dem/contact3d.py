@@ -30,22 +30,30 @@ from .laws import record_energy, record_normal, record_tangential
 
 
 @njit(cache=True, inline="always")
-def _image(x, v, w, j, img):
-    """Position, velocity and spin of sphere j or of its mirror image ``img``."""
+def _image_x(x, j, img):
+    """Position of sphere j or of its mirror image ``img``."""
     x0, x1, x2 = x[j, 0], x[j, 1], x[j, 2]
+    if img & 1:
+        x0 = -x0
+    if img & 2:
+        x1 = -x1
+    return x0, x1, x2
+
+
+@njit(cache=True, inline="always")
+def _image_vw(v, w, j, img):
+    """Velocity and spin of sphere j or of its mirror image ``img`` (ω a pseudovector)."""
     v0, v1, v2 = v[j, 0], v[j, 1], v[j, 2]
     w0, w1, w2 = w[j, 0], w[j, 1], w[j, 2]
     if img & 1:
-        x0 = -x0
         v0 = -v0
         w1 = -w1
         w2 = -w2
     if img & 2:
-        x1 = -x1
         v1 = -v1
         w0 = -w0
         w2 = -w2
-    return x0, x1, x2, v0, v1, v2, w0, w1, w2
+    return v0, v1, v2, w0, w1, w2
 
 
 @njit(cache=True, inline="always")
@@ -68,17 +76,19 @@ def _records_par(x, v, w, r, m, pi, pj, img, xi, rf, rc, touch, law, box, dt):
     for k in prange(pi.shape[0]):
         i = pi[k]
         j = pj[k]
-        xj0, xj1, xj2, vj0, vj1, vj2, wj0, wj1, wj2 = _image(x, v, w, j, img[k])
+        im = img[k]
+        xj0, xj1, xj2 = _image_x(x, j, im)
         d0, d1, d2 = _separation(x, i, xj0, xj1, xj2, box)
         dist2 = d0 * d0 + d1 * d1 + d2 * d2
         rs = r[i] + r[j]
-        if dist2 >= rs * rs:
+        if dist2 >= rs * rs:  # most records: v, w of j not read
             for a in range(3):
                 xi[k, a] = 0.0
                 rf[k, a] = 0.0
                 rc[k, a] = 0.0
             touch[k] = 0
             continue
+        vj0, vj1, vj2, wj0, wj1, wj2 = _image_vw(v, w, j, im)
         dist = math.sqrt(dist2)
         n0 = d0 / dist
         n1 = d1 / dist
@@ -251,13 +261,13 @@ def gather(d, p, walls, pl, law_w, dt):
 def contact_energy3(d, p, walls, pl, law, law_w, box):
     """(normal, tangential) spring energy of the model's contacts, J: a record with a mirror
     image counts half (the other half belongs to the mirrored part of the full slug)."""
-    x, v, w, r = d.x, d.v, d.w, d.r
+    x, r = d.x, d.r
     en = 0.0
     et = 0.0
     for k in range(p.pi.shape[0]):
         i = p.pi[k]
         j = p.pj[k]
-        xj0, xj1, xj2, _, _, _, _, _, _ = _image(x, v, w, j, p.img[k])
+        xj0, xj1, xj2 = _image_x(x, j, p.img[k])
         d0, d1, d2 = _separation(x, i, xj0, xj1, xj2, box)
         delta = r[i] + r[j] - math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
         if delta > 0.0:
@@ -285,14 +295,14 @@ def contact_energy3(d, p, walls, pl, law, law_w, box):
 def max_overlap3(d, p, walls, pl, box):
     """(largest overlap / smaller radius, i, j) over the records and the planes (j = −1 − b for
     plane b); (0, −1, −1) when nothing touches."""
-    x, v, w, r = d.x, d.v, d.w, d.r
+    x, r = d.x, d.r
     best = 0.0
     bi = -1
     bj = -1
     for k in range(p.pi.shape[0]):
         i = p.pi[k]
         j = p.pj[k]
-        xj0, xj1, xj2, _, _, _, _, _, _ = _image(x, v, w, j, p.img[k])
+        xj0, xj1, xj2 = _image_x(x, j, p.img[k])
         d0, d1, d2 = _separation(x, i, xj0, xj1, xj2, box)
         delta = r[i] + r[j] - math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
         if delta > 0.0 and delta / min(r[i], r[j]) > best:
