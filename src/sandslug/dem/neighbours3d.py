@@ -1,10 +1,11 @@
 """O(N) neighbour search of spheres: a 3D cell grid builds the Verlet list of contact records.
 
 The list holds every pair (i < j) closer than r_i + r_j + skin, and, with mirror planes, every
-(i, image of j) as close (any j, i itself too), sorted by (i, j, img). It is built in two parallel
-passes over the spheres (count, then fill at each sphere's offset), so its order and content do
-not depend on the number of threads; the tangential spring of each record survives a rebuild
-(merged from the old list by key).
+(i, image of j) as close (any j, i itself too), sorted by (i, j, img). It is built by one
+parallel search over the spheres (each sphere's keys into its own row of a scratch table, then
+sorted) and one parallel fill at each sphere's prefix-sum offset, so its order and content do not
+depend on the number of threads; the tangential spring of each record survives a rebuild (merged
+from the old list by key).
 
 Displacement criterion: the list stays valid while every displacement since the build lies within
 skin/2 of one common vector c (then any two differ by less than the skin); c is the centre of the
