@@ -13,7 +13,7 @@ import pytest
 from sandslug.design import design_from_dict, run_design
 from sandslug.design.evaluate import final_but_for_end
 from sandslug.design.problem import END_PERIODS
-from sandslug.scenarios.targets import build_model, end_time, transit_time
+from sandslug.scenarios.model import end_time
 from sandslug.sweep import point_key
 
 TINY = {"base": "G-III", "fixed": {"sand.width": 1e-3},
@@ -31,9 +31,9 @@ def test_design_end_is_the_default_less_all_but_END_PERIODS_periods():
     d = design_from_dict({**TINY, "fixed": {"sand.width": 4e-3}})
     spec = d.spec_for({"target.sigma_bar": 0.4})
     run = d.seed_specs(spec)[0]
-    model = build_model(spec)
-    T = spec.target.fundamental_period(spec.sand, transit_time(model)) / spec.sand.time_unit
-    default = end_time(spec, "sand", model) / spec.sand.time_unit
+    T = (spec.target.fundamental_period(spec.sand, spec.target.transit_time(spec.sand))
+         / spec.sand.time_unit)
+    default = end_time(spec, "sand") / spec.sand.time_unit
     # run_end_bar keeps 6 significant digits: within 5e-6 relative
     assert run.run.t_end_bar == pytest.approx(default - (12 - END_PERIODS) * T, rel=5e-6)
     assert 0 < run.run.t_end_bar < default
@@ -52,10 +52,20 @@ def test_final_but_for_end_reads_the_judges_warnings():
     dens = "the core densified (eps_c_max = 0.8 >= 0.95 eps_D = 0.77): the answer depends on E_t"
     short = ("I_t_avg is the mean over 3 period(s) of the oscillation of I_t, fewer than the 10 "
              "of §3.3")
-    assert final_but_for_end({"complete": True, "warnings": [dens]})
-    assert final_but_for_end({"complete": False, "warnings": [end, dens]})
-    assert not final_but_for_end({"complete": False, "warnings": [end, short]})
-    assert not final_but_for_end({"complete": False, "status": "interrupted", "warnings": [end]})
+    codes = {end: "t_end_before_default", dens: "core_densified", short: "I_t_avg_few_periods"}
+
+    def summary(complete, *warnings, **extra):
+        return {"complete": complete, "warnings": list(warnings),
+                "warning_codes": [codes[w] for w in warnings], **extra}
+
+    # the decision reads the codes (issue 25 item 5), never the text
+    assert final_but_for_end(summary(True, dens))
+    assert final_but_for_end(summary(False, end, dens))
+    assert not final_but_for_end(summary(False, end, short))
+    assert not final_but_for_end(summary(False, end, status="interrupted"))
+    assert not final_but_for_end({"complete": False, "warnings": [end, dens]})  # no codes
+    assert final_but_for_end({"complete": False, "warnings": ["reworded"],
+                              "warning_codes": ["t_end_before_default"]})
 
 
 def test_scheduler_address_gives_the_local_cluster_search(tmp_path):

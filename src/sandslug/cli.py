@@ -233,7 +233,7 @@ def simulate(
     estimate: list = []  # printed as the work starts (an input error found first: not at all)
     with time_bar(sp.name, estimate) as cb:
         s = simulate_to(out, sp, overwrite, progress=cb, force=force, notify=estimate.append)
-    typer.echo(console_line(s, core=sp.target.kind == "plate"))
+    typer.echo(console_line(s, core=sp.target.lumped_plate(sp.sand) is not None))
     shown = set(sp.target.checks(sp.sand))  # already printed as Python warnings
     for w in s.get("warnings", []):
         if w not in shown:

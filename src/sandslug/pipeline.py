@@ -28,7 +28,7 @@ from .outputs import write_run
 from .plausible import UnitWarning, check_plausible, unit_slips
 from .result import Progress, SimResult
 from .run import run
-from .scenarios.targets import option_override
+from .targets import option_override
 
 
 def parse_set(items: List[str]) -> dict:

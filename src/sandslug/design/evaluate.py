@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from .. import io
-from ..scenarios.targets.plate import PT_MAX_CODE
+from ..targets.plate import PT_MAX_CODE
 from ..spec import Spec
 from ..sweep import SUMMARY_VARS, close_quietly, dask_client, echo_warnings, point_key, run_point
 
@@ -75,9 +75,9 @@ def summary_values(summary: dict, spec: Spec) -> dict:
         if m is not None:
             out["areal_mass"] = m
     if "stroke_max" not in out and "eps_c_max" in out:
-        c = core_thickness(spec)
-        if c is not None:
-            out["stroke_max"] = out["eps_c_max"] * c
+        stroke = target.stroke(sand, out["eps_c_max"])
+        if stroke is not None:
+            out["stroke_max"] = stroke
     reg = summary.get("regime")
     out["regime"] = reg if isinstance(reg, str) else None
     # one meaning of `complete` wherever it is read: summary.json's; `final`: the design's
@@ -109,15 +109,10 @@ def final_but_for_end(summary: dict) -> bool:
 
 
 def areal_mass(spec: Spec) -> float | None:
-    """Mass of the structure per unit area of face (kg/m²): the target's own; None for a target
+    """Mass of the structure per unit area of face (kg/m²): the target's own
+    (:meth:`sandslug.targets.base.Target.areal_mass`; a plate's m_f + ρ_c c); None for a target
     without a structure."""
     return spec.target.areal_mass(spec.sand)
-
-
-def core_thickness(spec: Spec) -> float | None:
-    if getattr(spec.target, "kind", None) == "plate":
-        return spec.target.plate(spec.sand).c
-    return None
 
 
 # ---------------------------------------------------------------------------------------------

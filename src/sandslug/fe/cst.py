@@ -14,6 +14,7 @@ import math
 import numba as nb
 
 from . import constitutive as C
+from .constitutive.elastic import p_wave_speed
 from .constitutive.layout import E, K_LAM, K_MU, KIND, NU, RHO
 
 
@@ -245,7 +246,7 @@ def cst_critical_dt(x, tri, mat, mtab, area0, foam_strain):
         E_ = mtab[k, E]
         nu = mtab[k, NU]
         rho = mtab[k, RHO] * area0[e] / (0.5 * a2)
-        cp = math.sqrt(E_ * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu) * rho))
+        cp = p_wave_speed(E_, nu, rho)
         dte = h / cp
         if C.crushes(int(mtab[k, KIND])) and foam_strain > 0.0:
             # thickness × (1 − ε), density / (1 − ε): dt × √(1 − ε)

@@ -25,7 +25,7 @@ from ..io import write_text
 from ..spec import Spec
 from .rigid3d import default_dt3, footprint_area
 from .sand import contact_model, slug3_for
-from .targets import end_time
+from .model import end_time
 
 
 def whole_slug(x: np.ndarray, v: np.ndarray, r: np.ndarray, symmetry: str):
@@ -49,7 +49,7 @@ def export_lammps3d(spec: Spec, out_dir: str | Path, thermo_every: int | None = 
     if sand.contact_law != "hooke":
         raise SpecError("export-lammps writes the Hooke law (gran/hooke/history); this spec has "
                         f"sand.contact_law = {sand.contact_law!r}", "sand.contact_law")
-    if getattr(spec.target, "radius", None) is not None:
+    if math.isfinite(spec.target.face_radius()):
         raise SpecError("export-lammps writes an infinite target plane; a rigid_disc needs a "
                         "region wall LAMMPS's wall/gran does not have", "target.kind")
     out = Path(out_dir)

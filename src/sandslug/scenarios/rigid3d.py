@@ -22,7 +22,7 @@ from ..errors import BlowUpError, SpecError
 from ..result import Frame, Progress, SimResult
 from ..spec import Spec, with_overrides
 from .sand import contact_model, slug3_for
-from .targets import end_time
+from .model import end_time
 
 FACTOR = {"full": 1.0, "half": 2.0, "quarter": 4.0}
 N_RINGS = 24
@@ -32,13 +32,19 @@ MAX_OVERLAP = 1.0
 BYTES_PER_SPHERE = 2400
 
 
+def sphere_count(sand) -> int:
+    """The model's sphere count, ρ̄ V / (π D³/6) of the model's share V of the slug, without
+    packing it (:func:`sandslug.plausible.particle_count` reads it before a run allocates)."""
+    vol = footprint_area(sand) * sand.height / FACTOR[sand.model_symmetry]
+    return int(round(sand.rho_bar * vol / (math.pi * sand.diameter**3 / 6.0)))
+
+
 def check_size(sand) -> int:
     """The model's sphere count, refused (one line) before any allocation where its arrays
     would not fit in the memory this machine has."""
     import os
 
-    vol = footprint_area(sand) * sand.height / FACTOR[sand.model_symmetry]
-    n = int(round(sand.rho_bar * vol / (math.pi * sand.diameter**3 / 6.0)))
+    n = sphere_count(sand)
     try:
         avail = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
     except (ValueError, OSError, AttributeError):
@@ -88,7 +94,7 @@ def build_system(spec: Spec):
     box = sand.shape == "box"
     ly = sand.depth or sand.width
     centre = (0.5 * sand.width, 0.5 * ly, 0.0) if box else (0.0, 0.0, 0.0)
-    radius = getattr(target, "radius", math.inf)
+    radius = target.face_radius()
     sym = sand.model_symmetry
     s = SphereSystem(x=slug.x, v=slug.v, r=slug.r, m=slug.m, model=model, dt=dt,
                      planes=[Plane((0.0, 0.0, 1.0), 0.0, mu_w, radius, centre)],

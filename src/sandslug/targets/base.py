@@ -3,7 +3,7 @@ interface (the defaults a kind overrides).
 
 A target is a pydantic model (its ``[target]`` fields) with the methods the scenarios, outputs and
 checks ask it for. The defaults here are those of a target without an FE structure (the rigid
-face); :class:`sandslug.scenarios.targets.structure.StructureTarget` holds what FE targets share.
+face); :class:`sandslug.targets.structure.StructureTarget` holds what FE targets share.
 """
 
 from __future__ import annotations
@@ -13,8 +13,8 @@ from typing import ClassVar, NamedTuple
 
 from pydantic import BaseModel, ConfigDict
 
-from ...errors import SandslugError
-from ...library import cores
+from ..errors import SandslugError
+from ..library import cores
 
 
 class Section(BaseModel):
@@ -114,6 +114,7 @@ class Target(Section):
     kind: str  # each kind: Literal["<kind>"] = "<kind>" (the union's discriminator)
     has_structure: ClassVar[bool] = False  # an FE structure: pulse loads and coupled runs
     has_regimes: ClassVar[bool] = True  # a core on a foundation: the regimes I–IV of Fig. 5
+    dimension: ClassVar[int] = 2  # 3: a 3D structure (scenarios/impulse3d.py runs its impulse)
 
     # --- what the outputs need -------------------------------------------------------------
     def scales(self, sand) -> Scales:
@@ -128,6 +129,11 @@ class Target(Section):
         """The lumped model's answer (§2) for this target, or None where it has none."""
         return None
 
+    def lumped_plate(self, sand):
+        """The plate the lumped model (§2) describes, in SI (:class:`sandslug.params.Dimensional`:
+        face m_f, core c, ρ_c, σ_c against this sand), or None where it describes none."""
+        return None
+
     def areal_mass(self, sand) -> float | None:
         """The structure's mass per unit area of face (kg/m²); None: no structure."""
         return None
@@ -139,16 +145,34 @@ class Target(Section):
     def settle_rule(self, sand, load: str):
         """An object with ``add(row)`` (each history row) and ``done()`` (the answer has
         settled: the run may end early), or None: the scenario's own end (a beam's:
-        :class:`sandslug.scenarios.targets.beam.Settled`)."""
+        :class:`sandslug.targets.beam.Settled`)."""
         return None
 
     def checks(self, sand) -> list[str]:
         """Warnings (one line each) about this target against ``sand``; errors raise."""
         return []
 
-    def default_t_end(self, sand, load: str, model=None) -> float:
-        """The end time of a run with no ``run.t_end_bar`` (s)."""
+    def hardening_note(self) -> str | None:
+        """Names the key a densified core's answer depends on, with its value (None: no core;
+        :class:`~.core.FoamCore`)."""
+        return None
+
+    def face_radius(self) -> float:
+        """The radius (m) of a rigid face around the slug's axis; inf: an unbounded face."""
+        return math.inf
+
+    def impulse_velocity(self) -> float | None:
+        """The uniform initial velocity (m/s, in −x_2) of ``run.load = "impulse"``; None: this
+        target was given none (or takes none)."""
+        return None
+
+    def default_t_end(self, sand, load: str) -> float:
+        """The end time of a run with no ``run.t_end_bar`` or ``run.t_end`` (s)."""
         raise NotImplementedError
+
+    def require_load(self, load: str) -> None:
+        """Refuse (one-line SandslugError) a ``run.load`` this kind cannot take; default: any."""
+        return None
 
     def override(self, key: str, value) -> dict:
         """The ``[target]`` overrides that set ``key`` (a kind may clear an alternative key)."""

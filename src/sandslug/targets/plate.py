@@ -21,15 +21,15 @@ from typing import ClassVar, Literal, Optional
 import numpy as np
 from pydantic import ValidationError, field_validator, model_validator
 
-from ... import params as P
-from ...errors import Coded, SandslugError
-from ...fe import materials as M
-from ...fe.mesh import Layer, dispersion_rows
-from ...library import cores
-from ...lumped import LumpedResult, solve
+from .. import params as P
+from ..errors import Coded, SandslugError
+from ..fe import materials as M
+from ..fe.mesh import Layer, dispersion_rows
+from ..library import cores
+from ..lumped import LumpedResult, solve
 from .base import Scales, at_least_one, fill_from_library, non_negative, positive
 from .core import FoamCore
-from .structure import STEEL, StructureTarget
+from .structure import CORE, STEEL, StructureTarget
 
 FOAM = 1  # material id of the core
 GROUP_KEYS = ("sigma_bar", "H_bar", "psi", "m_bar")
@@ -212,6 +212,10 @@ class PlateTarget(FoamCore, StructureTarget):
             rho_s=sand.density, eps_D=self.eps_D, rho_max=sand.rho_max,
         )
 
+    def lumped_plate(self, sand) -> P.Dimensional:
+        """:meth:`plate`: the lumped model describes this plate."""
+        return self.plate(sand)
+
     def face_thickness_for(self, sand) -> float:
         return self.plate(sand).m_f / self.density
 
@@ -235,8 +239,8 @@ class PlateTarget(FoamCore, StructureTarget):
         """The core (c/40) on the foundation, the face sheet (h/5) on it: :meth:`rows`."""
         d = self.plate(sand)
         core_rows, face_rows = self.rows(sand)
-        return [Layer(d.c, core_rows, FOAM),
-                Layer(self.face_thickness_for(sand), face_rows, STEEL)]
+        return [Layer(d.c, core_rows, FOAM, CORE),
+                Layer(self.face_thickness_for(sand), face_rows, STEEL, "face")]
 
     def rows(self, sand) -> tuple[int, int]:
         """(core, face) rows: ``core_layers`` (c/40) and ``face_layers`` (h/5), or more where
@@ -333,8 +337,7 @@ class PlateTarget(FoamCore, StructureTarget):
         constrained modulus (laterally held, plane strain) — for the paper's plates (m̄ = 1) about
         1.8 × 4 transits, so I_t^avg gets its 10 periods."""
         d = self.plate(sand)
-        nu = self.core_poisson
-        M_c = self.core_modulus * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu))
+        M_c = M.constrained_modulus(self.core_modulus, self.core_poisson)
         T = 2.0 * math.pi * math.sqrt((d.m_f + d.rho_c * d.c / 3.0) * d.c / M_c)
         return max(4.0 * transit, T)
 
