@@ -14,7 +14,7 @@ from numba import njit, prange
 
 from .arrays3d import Pairs3
 from .contact3d import gather, record_forces
-from .neighbours3d import build_pairs3, displacement_radius3
+from .neighbours3d import build_pairs3, displacement_halfdiag3
 
 
 @njit(parallel=True, cache=True)
@@ -83,7 +83,7 @@ def run_steps3(nsteps, d, p, walls, pl, law, law_w, box, dt):
     for _ in range(nsteps):
         half_kick3(d, walls, dt)
         drift3(d.x, d.v, dt)
-        if displacement_radius3(d.x, p.x_ref, box.mirror_x, box.mirror_y) > 0.5 * box.skin:
+        if displacement_halfdiag3(d.x, p.x_ref, box.mirror_x, box.mirror_y) > 0.5 * box.skin:
             p = rebuild3(d, p, box)
             rebuilds += 1
         npc, nt = compute_forces3(d, p, walls, pl, law, law_w, box, dt)

@@ -44,9 +44,10 @@ class Grid(NamedTuple):
 
 
 @njit(cache=True)
-def displacement_radius3(x, x_ref, mirror_x, mirror_y):
-    """max_i |(x_i − x_ref,i) − c|, c the centre of the bounding box of the displacements (and of
-    their reflections across the mirror planes): see the module docstring."""
+def displacement_halfdiag3(x, x_ref, mirror_x, mirror_y):
+    """The rebuild criterion's quantity (a rebuild when it exceeds skin/2): max_i |(x_i − x_ref,i)
+    − c|, c the centre of the bounding box of the displacements (and of their reflections across
+    the mirror planes), never more than that box's half-diagonal: see the module docstring."""
     n = x.shape[0]
     if n == 0:
         return 0.0
