@@ -248,3 +248,54 @@ def test_periodic_plateau_pressure():
     m = (h["t_bar"] > 0.2) & (h["t_bar"] < 0.55)
     assert np.mean(h["p_f"][m]) / sp.sand.p0 == pytest.approx(1.0, abs=0.1)
     assert hashlib  # (imported for the thread test)
+
+
+def _brute_records(x, r, skin, px, py, lx, ly, mx, my):
+    """Every record (i, j, img) the list must hold, by brute force, sorted by (i, j, img)."""
+    out = []
+    imgs = [0] + ([1] if mx else []) + ([2] if my else []) + ([3] if mx and my else [])
+    for im in imgs:
+        xj = x.copy()
+        if im & 1:
+            xj[:, 0] = -xj[:, 0]
+        if im & 2:
+            xj[:, 1] = -xj[:, 1]
+        d = x[:, None, :] - xj[None, :, :]
+        if px:
+            d[..., 0] -= lx * np.rint(d[..., 0] / lx)
+        if py:
+            d[..., 1] -= ly * np.rint(d[..., 1] / ly)
+        rc = r[:, None] + r[None, :] + skin
+        near = (d**2).sum(axis=2) < rc**2
+        if im == 0:
+            near &= np.arange(len(r))[None, :] > np.arange(len(r))[:, None]
+        i, j = np.nonzero(near)
+        out += [(a, b, im) for a, b in zip(i, j)]
+    return sorted(out)
+
+
+@pytest.mark.parametrize("case", ["quarter", "half", "periodic", "free"])
+def test_record_list_is_every_pair_within_the_skin(case):
+    """The cell search finds exactly the brute-force records (pairs and mirror images closer
+    than r_i + r_j + skin), also for polydisperse spheres, short periods and a long skin."""
+    rng = np.random.default_rng(3)
+    n = 700
+    lx, ly = (1.9e-3, 1.5e-3) if case == "periodic" else (0.0, 0.0)
+    x = rng.random((n, 3)) * np.array([2e-3, 1.5e-3, 1e-3])
+    if case == "periodic":
+        x[:, 0] *= lx / 2e-3
+    if case in ("quarter", "half"):
+        x[:, 1] += 0.7 * R
+    if case == "quarter":
+        x[:, 0] += 0.7 * R
+    r = R * (0.6 + 0.8 * rng.random(n))
+    for skin in (0.5 * R, 3.0 * R):
+        s = SphereSystem(x=x, v=np.zeros((n, 3)), r=r, m=np.full(n, M), model=hooke(), dt=1e-9,
+                         periodic_x=case == "periodic", periodic_y=case == "periodic", lx=lx,
+                         ly=ly, mirror_x=case == "quarter", mirror_y=case in ("quarter", "half"),
+                         skin=skin)
+        want = _brute_records(s.x, r, skin, s.periodic_x, s.periodic_y, lx, ly, s.mirror_x,
+                              s.mirror_y)
+        got = list(zip(s.pi.tolist(), s.pj.tolist(), s.img.tolist()))
+        assert got == want
+        assert len(want) > n
