@@ -72,7 +72,10 @@ def _separation(x, i, xj0, xj1, xj2, box):
 @njit(parallel=True, cache=True)
 def _records_par(x, v, w, r, m, pi, pj, img, xi, rf, rc, touch, law, box, dt):
     """The records' loop on plain arrays (numba's parfors neither write through a NamedTuple's
-    fields nor pass one without reference counting in every iteration)."""
+    fields nor pass one without reference counting in every iteration). Returns the number of
+    touching records. A record out of contact has xi = rf = rc = 0 and touch = 0: those are
+    written only when it leaves contact (most records: only x read, nothing written)."""
+    npc = 0
     for k in prange(pi.shape[0]):
         i = pi[k]
         j = pj[k]
@@ -82,11 +85,12 @@ def _records_par(x, v, w, r, m, pi, pj, img, xi, rf, rc, touch, law, box, dt):
         dist2 = d0 * d0 + d1 * d1 + d2 * d2
         rs = r[i] + r[j]
         if dist2 >= rs * rs:  # most records: v, w of j not read
-            for a in range(3):
-                xi[k, a] = 0.0
-                rf[k, a] = 0.0
-                rc[k, a] = 0.0
-            touch[k] = 0
+            if touch[k] != 0:
+                for a in range(3):
+                    xi[k, a] = 0.0
+                    rf[k, a] = 0.0
+                    rc[k, a] = 0.0
+                touch[k] = 0
             continue
         vj0, vj1, vj2, wj0, wj1, wj2 = _image_vw(v, w, j, im)
         dist = math.sqrt(dist2)
@@ -117,25 +121,32 @@ def _records_par(x, v, w, r, m, pi, pj, img, xi, rf, rc, touch, law, box, dt):
         rc[k, 1] = n2 * fs0 - n0 * fs2
         rc[k, 2] = n0 * fs1 - n1 * fs0
         touch[k] = 1
+        npc += 1
+    return npc
 
 
 @njit(cache=True)
 def record_forces(d, p, law, box, dt):
     """Step 1: every record's force and n × F_s into p.rf, p.rc, touch flags into p.touch, the
     springs advanced (reset to zero out of contact). Returns the number of touching records."""
-    _records_par(d.x, d.v, d.w, d.r, d.m, p.pi, p.pj, p.img, p.xi, p.rf, p.rc, p.touch, law,
-                 box, dt)
-    return int(p.touch.sum())
+    return _records_par(d.x, d.v, d.w, d.r, d.m, p.pi, p.pj, p.img, p.xi, p.rf, p.rc, p.touch,
+                        law, box, dt)
 
 
 @njit(parallel=True, cache=True)
-def _gather_par(r, f, tq, istart, tstart, trec, img, rf, rc, touch, fb, npl):
-    """Each sphere's records in a fixed order: where it is i, then where it is j (ascending);
-    f, tq set (the planes add theirs after); fb zeroed and its mirror rows filled."""
+def _gather_par(x, v, w, r, m, f, tq, istart, tstart, trec, img, rf, rc, touch, xiw, fb, ttouch,
+                near, plane, disc, law_w, dt):
+    """Each sphere's records in a fixed order: where it is i, then where it is j (ascending),
+    then each plane (plane (P, 4): n, offset; disc (P, 5): centre, radius, μ): f, tq, fb[i], the
+    target flag, and near[i] = 1 where a boundary touches sphere i (else its fb[i] is all +0)."""
+    npl = plane.shape[0]
+    nb = fb.shape[1]
     for i in prange(r.shape[0]):
-        for b in range(fb.shape[1]):
+        for b in range(nb):  # read, written only where not zero (most spheres: no boundary)
             for c in range(3):
-                fb[i, b, c] = 0.0
+                if fb[i, b, c] != 0.0:
+                    fb[i, b, c] = 0.0
+        hit = 0
         f0 = 0.0
         f1 = 0.0
         f2 = 0.0
@@ -157,6 +168,7 @@ def _gather_par(r, f, tq, istart, tstart, trec, img, rf, rc, touch, fb, npl):
                 row = npl + im - 1  # arrays3d.mirror_row
                 for c in range(3):
                     fb[i, row, c] += rf[k, c]
+                hit = 1
         for s in range(tstart[i], tstart[i + 1]):
             k = trec[s]
             if touch[k] == 0:
@@ -167,22 +179,7 @@ def _gather_par(r, f, tq, istart, tstart, trec, img, rf, rc, touch, fb, npl):
             t0 -= ri * rc[k, 0]
             t1 -= ri * rc[k, 1]
             t2 -= ri * rc[k, 2]
-        f[i, 0] = f0
-        f[i, 1] = f1
-        f[i, 2] = f2
-        tq[i, 0] = t0
-        tq[i, 1] = t1
-        tq[i, 2] = t2
-
-
-@njit(parallel=True, cache=True)
-def _planes_par(x, v, w, r, m, f, tq, xiw, fb, ttouch, plane, disc, law_w, dt):
-    """Each sphere against each plane (plane (P, 4): n, offset; disc (P, 5): centre, radius,
-    μ); adds into f, tq, writes fb[i, b] and the target flag."""
-    npl = plane.shape[0]
-    for i in prange(x.shape[0]):
         ttouch[i] = 0
-        ri = r[i]
         for b in range(npl):
             n0 = plane[b, 0]
             n1 = plane[b, 1]
@@ -220,41 +217,52 @@ def _planes_par(x, v, w, r, m, f, tq, xiw, fb, ttouch, plane, disc, law_w, dt):
             g0 = fn * n0 + fs0
             g1 = fn * n1 + fs1
             g2 = fn * n2 + fs2
-            f[i, 0] += g0
-            f[i, 1] += g1
-            f[i, 2] += g2
-            tq[i, 0] -= ri * (n1 * fs2 - n2 * fs1)
-            tq[i, 1] -= ri * (n2 * fs0 - n0 * fs2)
-            tq[i, 2] -= ri * (n0 * fs1 - n1 * fs0)
+            f0 += g0
+            f1 += g1
+            f2 += g2
+            t0 -= ri * (n1 * fs2 - n2 * fs1)
+            t1 -= ri * (n2 * fs0 - n0 * fs2)
+            t2 -= ri * (n0 * fs1 - n1 * fs0)
             fb[i, b, 0] = g0
             fb[i, b, 1] = g1
             fb[i, b, 2] = g2
+            hit = 1
             if b == 0:
                 ttouch[i] = 1
+        near[i] = hit
+        f[i, 0] = f0
+        f[i, 1] = f1
+        f[i, 2] = f2
+        tq[i, 0] = t0
+        tq[i, 1] = t1
+        tq[i, 2] = t2
 
 
 @njit(cache=True)
 def gather(d, p, walls, pl, law_w, dt):
     """Step 2: d.f, d.tq of each sphere from its records and then its planes, in a fixed order
     (parallel over spheres); walls.fb per sphere and boundary; then walls.fwall, the force on
-    each boundary, summed over the spheres in index order. Returns the spheres on the target."""
+    each boundary, summed over the spheres in index order (those with a row of fb not zero: the
+    others would add zeros). Returns the spheres on the target."""
     n = d.x.shape[0]
-    npl = pl.plane.shape[0]
-    _gather_par(d.r, d.f, d.tq, p.istart, p.tstart, p.trec, p.img, p.rf, p.rc, p.touch,
-                walls.fb, npl)
-    _planes_par(d.x, d.v, d.w, d.r, d.m, d.f, d.tq, walls.xiw, walls.fb, walls.ttouch,
-                pl.plane, pl.disc, law_w, dt)
     fb = walls.fb
-    fw = walls.fwall
     nb = fb.shape[1]
+    near = np.empty(n, np.int8)
+    _gather_par(d.x, d.v, d.w, d.r, d.m, d.f, d.tq, p.istart, p.tstart, p.trec, p.img, p.rf,
+                p.rc, p.touch, walls.xiw, fb, walls.ttouch, near, pl.plane, pl.disc, law_w, dt)
+    fw = walls.fwall
     for b in range(nb):
         for c in range(3):
             fw[b, c] = 0.0
-    for i in range(n):  # one pass over fb, each boundary's sum still in sphere order
+    nt = 0
+    for i in range(n):  # each boundary's sum in sphere order; fw − 0.0 = fw (fw is never −0)
+        nt += walls.ttouch[i]
+        if near[i] == 0:
+            continue
         for b in range(nb):
             for c in range(3):
                 fw[b, c] -= fb[i, b, c]
-    return int(walls.ttouch.sum())
+    return nt
 
 
 @njit(cache=True)

@@ -277,8 +277,12 @@ def _search_pass(x, r, xs, rs, order, start, box, gi, gf, buf, cnt):
 
 
 @njit(parallel=True, cache=True)
-def _fill_pass(buf, istart, ost, opj, oimg, oxi, pi, pj, img, xi):
-    """Each sphere's sorted keys at its offset, springs of the old list merged in by key."""
+def _fill_pass(buf, istart, ost, opj, oimg, oxi, orf, orc, otouch, pi, pj, img, xi, rf, rc,
+               touch):
+    """Each sphere's sorted keys at its offset; the spring, force, n × F_s and touch flag of a
+    record of the old list merged in by key (a new record: zeros), so that a record out of
+    contact keeps xi = rf = rc = 0, touch = 0 (:func:`.contact3d.record_forces` writes those
+    only on leaving contact)."""
     for i in prange(istart.shape[0] - 1):
         k0 = istart[i]
         ko = ost[i]
@@ -292,22 +296,26 @@ def _fill_pass(buf, istart, ost, opj, oimg, oxi, pi, pj, img, xi):
             while ko < kend and 4 * opj[ko] + oimg[ko] < key:
                 ko += 1
             if ko < kend and 4 * opj[ko] + oimg[ko] == key:
-                xi[k, 0] = oxi[ko, 0]
-                xi[k, 1] = oxi[ko, 1]
-                xi[k, 2] = oxi[ko, 2]
+                for c in range(3):
+                    xi[k, c] = oxi[ko, c]
+                    rf[k, c] = orf[ko, c]
+                    rc[k, c] = orc[ko, c]
+                touch[k] = otouch[ko]
             else:
-                xi[k, 0] = 0.0
-                xi[k, 1] = 0.0
-                xi[k, 2] = 0.0
+                for c in range(3):
+                    xi[k, c] = 0.0
+                    rf[k, c] = 0.0
+                    rc[k, c] = 0.0
+                touch[k] = 0
 
 
 @njit(cache=True)
 def build_pairs3(x, r, box, old):
     """The new record list for positions x (periodic axes already wrapped); springs of ``old``
-    (a Pairs3) carried over by key. Returns a Pairs3 with x_ref = old.x_ref (the caller sets it).
-    One search of the cells into rows of keys as wide as the old list's widest (plus room),
-    widened and repeated only if a sphere has more; then the rows are packed at their prefix
-    sums."""
+    (a Pairs3) carried over by key, with their forces and touch flags. Returns a Pairs3 with
+    x_ref = old.x_ref (the caller sets it). One search of the cells into rows of keys as wide as
+    the old list's widest (plus room), widened and repeated only if a sphere has more; then the
+    rows are packed at their prefix sums."""
     n = x.shape[0]
     g = make_grid(x, r, box)
     gi, gf = _grid_arrays(g)
@@ -335,7 +343,11 @@ def build_pairs3(x, r, box, old):
     pj = np.empty(K, np.int64)
     img = np.empty(K, np.int64)
     xi = np.empty((K, 3))
-    _fill_pass(buf, istart, old.istart, old.pj, old.img, old.xi, pi, pj, img, xi)
+    rf = np.empty((K, 3))
+    rc = np.empty((K, 3))
+    touch = np.empty(K, np.int64)
+    _fill_pass(buf, istart, old.istart, old.pj, old.img, old.xi, old.rf, old.rc, old.touch, pi, pj,
+               img, xi, rf, rc, touch)
     # the real records by their j (ascending record index): the gather's fixed order
     tc = np.zeros(n + 1, np.int64)
     for k in range(K):
@@ -348,8 +360,7 @@ def build_pairs3(x, r, box, old):
         if img[k] == 0:
             trec[fill[pj[k]]] = k
             fill[pj[k]] += 1
-    return Pairs3(pi, pj, img, xi, istart, tstart, trec, np.zeros((K, 3)), np.zeros((K, 3)),
-                  np.zeros(K, np.int64), old.x_ref)
+    return Pairs3(pi, pj, img, xi, istart, tstart, trec, rf, rc, touch, old.x_ref)
 
 
 def empty_pairs(n: int) -> Pairs3:
