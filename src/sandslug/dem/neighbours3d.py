@@ -153,7 +153,7 @@ def make_grid(x, r, box):
     return Grid(cell, order, count, nc, cs, lo, offs, noff, per)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _candidates(i, img, q0, q1, q2, ri, rmax, xs, rs, order, start, box, gi, gf, buf, c):
     """Sphere i's records (j, img) for one image kind appended to its row of ``buf`` from
     column c on: returns c + their number. The row holds buf.shape[1] − 1 keys 4 j + img; past
@@ -252,7 +252,8 @@ def _image_kind(box, a):
 @njit(parallel=True, cache=True)
 def _search_pass(x, r, xs, rs, order, start, box, gi, gf, buf, cnt):
     """The one search: each sphere's keys into its row of buf, sorted (insertion sort: short
-    rows), their number into cnt[i + 1]. Returns the largest number (> buf.shape[1] − 1: the
+    rows), their number into cnt[i + 1]. (_candidates is inlined and called only near a mirror
+    for an image: a call with array arguments counts references, ~0.1 µs.) Returns the largest number (> buf.shape[1] − 1: the
     rows were too narrow, search again)."""
     n = x.shape[0]
     rmax = r.max()
@@ -260,9 +261,13 @@ def _search_pass(x, r, xs, rs, order, start, box, gi, gf, buf, cnt):
     most = np.zeros(n, np.int64)
     for i in prange(n):
         c = 0
+        cut = r[i] + rmax + box.skin
         for a in range(nimg):
-            c = _candidates(i, _image_kind(box, a), x[i, 0], x[i, 1], x[i, 2], r[i], rmax, xs, rs,
-                            order, start, box, gi, gf, buf, c)
+            im = _image_kind(box, a)
+            if ((im & 1) and x[i, 0] > cut) or ((im & 2) and x[i, 1] > cut):
+                continue  # too far from the mirror (the test _candidates begins with)
+            c = _candidates(i, im, x[i, 0], x[i, 1], x[i, 2], r[i], rmax, xs, rs, order, start,
+                            box, gi, gf, buf, c)
         cnt[i + 1] = c
         most[i] = c
         if c < buf.shape[1]:
