@@ -27,6 +27,7 @@ import numpy as np
 from numba import njit, prange
 
 from .laws import record_energy, record_normal, record_tangential
+from .neighbours3d import N_BLOCKS, block_range
 
 
 @njit(cache=True, inline="always")
@@ -76,53 +77,62 @@ def _records_par(x, v, w, r, m, pi, pj, img, xi, rf, rc, touch, law, box, dt):
     touching records. A record out of contact has xi = rf = rc = 0 and touch = 0: those are
     written only when it leaves contact (most records: only x read, nothing written)."""
     npc = 0
-    for k in prange(pi.shape[0]):
-        i = pi[k]
-        j = pj[k]
-        im = img[k]
-        xj0, xj1, xj2 = _image_x(x, j, im)
-        d0, d1, d2 = _separation(x, i, xj0, xj1, xj2, box)
-        dist2 = d0 * d0 + d1 * d1 + d2 * d2
-        rs = r[i] + r[j]
-        if dist2 >= rs * rs:  # most records: v, w of j not read
-            if touch[k] != 0:
-                for a in range(3):
-                    xi[k, a] = 0.0
-                    rf[k, a] = 0.0
-                    rc[k, a] = 0.0
-                touch[k] = 0
-            continue
-        vj0, vj1, vj2, wj0, wj1, wj2 = _image_vw(v, w, j, im)
-        dist = math.sqrt(dist2)
-        n0 = d0 / dist
-        n1 = d1 / dist
-        n2 = d2 / dist
-        delta = rs - dist
-        c0 = r[i] * w[i, 0] + r[j] * wj0
-        c1 = r[i] * w[i, 1] + r[j] * wj1
-        c2 = r[i] * w[i, 2] + r[j] * wj2
-        vr0 = v[i, 0] - vj0 - (c1 * n2 - c2 * n1)
-        vr1 = v[i, 1] - vj1 - (c2 * n0 - c0 * n2)
-        vr2 = v[i, 2] - vj2 - (c0 * n1 - c1 * n0)
-        vn = vr0 * n0 + vr1 * n1 + vr2 * n2
-        meff = m[i] * m[j] / (m[i] + m[j])
-        reff = r[i] * r[j] / rs
-        fn, cdash = record_normal(law, meff, reff, delta, -vn)
-        fs0, fs1, fs2, s0, s1, s2 = record_tangential(
-            law, law.mu, reff, delta, fn, dt, (xi[k, 0], xi[k, 1], xi[k, 2]), (n0, n1, n2),
-            (vr0 - vn * n0, vr1 - vn * n1, vr2 - vn * n2))
-        xi[k, 0] = s0
-        xi[k, 1] = s1
-        xi[k, 2] = s2
-        rf[k, 0] = fn * n0 + fs0
-        rf[k, 1] = fn * n1 + fs1
-        rf[k, 2] = fn * n2 + fs2
-        rc[k, 0] = n1 * fs2 - n2 * fs1
-        rc[k, 1] = n2 * fs0 - n0 * fs2
-        rc[k, 2] = n0 * fs1 - n1 * fs0
-        touch[k] = 1
-        npc += 1
+    K = pi.shape[0]
+    for q in prange(N_BLOCKS):
+        ka, kb = block_range(q, K)
+        for k in range(ka, kb):
+            npc += _record(k, x, v, w, r, m, pi, pj, img, xi, rf, rc, touch, law, box, dt)
     return npc
+
+
+@njit(cache=True, inline="always")
+def _record(k, x, v, w, r, m, pi, pj, img, xi, rf, rc, touch, law, box, dt):
+    """Record k's part of :func:`_records_par`: 1 if touching."""
+    i = pi[k]
+    j = pj[k]
+    im = img[k]
+    xj0, xj1, xj2 = _image_x(x, j, im)
+    d0, d1, d2 = _separation(x, i, xj0, xj1, xj2, box)
+    dist2 = d0 * d0 + d1 * d1 + d2 * d2
+    rs = r[i] + r[j]
+    if dist2 >= rs * rs:  # most records: v, w of j not read
+        if touch[k] != 0:
+            for a in range(3):
+                xi[k, a] = 0.0
+                rf[k, a] = 0.0
+                rc[k, a] = 0.0
+            touch[k] = 0
+        return 0
+    vj0, vj1, vj2, wj0, wj1, wj2 = _image_vw(v, w, j, im)
+    dist = math.sqrt(dist2)
+    n0 = d0 / dist
+    n1 = d1 / dist
+    n2 = d2 / dist
+    delta = rs - dist
+    c0 = r[i] * w[i, 0] + r[j] * wj0
+    c1 = r[i] * w[i, 1] + r[j] * wj1
+    c2 = r[i] * w[i, 2] + r[j] * wj2
+    vr0 = v[i, 0] - vj0 - (c1 * n2 - c2 * n1)
+    vr1 = v[i, 1] - vj1 - (c2 * n0 - c0 * n2)
+    vr2 = v[i, 2] - vj2 - (c0 * n1 - c1 * n0)
+    vn = vr0 * n0 + vr1 * n1 + vr2 * n2
+    meff = m[i] * m[j] / (m[i] + m[j])
+    reff = r[i] * r[j] / rs
+    fn, cdash = record_normal(law, meff, reff, delta, -vn)
+    fs0, fs1, fs2, s0, s1, s2 = record_tangential(
+        law, law.mu, reff, delta, fn, dt, (xi[k, 0], xi[k, 1], xi[k, 2]), (n0, n1, n2),
+        (vr0 - vn * n0, vr1 - vn * n1, vr2 - vn * n2))
+    xi[k, 0] = s0
+    xi[k, 1] = s1
+    xi[k, 2] = s2
+    rf[k, 0] = fn * n0 + fs0
+    rf[k, 1] = fn * n1 + fs1
+    rf[k, 2] = fn * n2 + fs2
+    rc[k, 0] = n1 * fs2 - n2 * fs1
+    rc[k, 1] = n2 * fs0 - n0 * fs2
+    rc[k, 2] = n0 * fs1 - n1 * fs0
+    touch[k] = 1
+    return 1
 
 
 @njit(cache=True)
@@ -139,103 +149,114 @@ def _gather_par(x, v, w, r, m, f, tq, istart, tstart, trec, img, rf, rc, touch, 
     """Each sphere's records in a fixed order: where it is i, then where it is j (ascending),
     then each plane (plane (P, 4): n, offset; disc (P, 5): centre, radius, μ): f, tq, fb[i], the
     target flag, and near[i] = 1 where a boundary touches sphere i (else its fb[i] is all +0)."""
+    n = r.shape[0]
+    for q in prange(N_BLOCKS):
+        ia, ib = block_range(q, n)
+        for i in range(ia, ib):
+            _gather_one(i, x, v, w, r, m, f, tq, istart, tstart, trec, img, rf, rc, touch, xiw,
+                        fb, ttouch, near, plane, disc, law_w, dt)
+
+
+@njit(cache=True, inline="always")
+def _gather_one(i, x, v, w, r, m, f, tq, istart, tstart, trec, img, rf, rc, touch, xiw, fb,
+                ttouch, near, plane, disc, law_w, dt):
+    """Sphere i's part of :func:`_gather_par`."""
     npl = plane.shape[0]
     nb = fb.shape[1]
-    for i in prange(r.shape[0]):
-        for b in range(nb):  # read, written only where not zero (most spheres: no boundary)
+    for b in range(nb):  # read, written only where not zero (most spheres: no boundary)
+        for c in range(3):
+            if fb[i, b, c] != 0.0:
+                fb[i, b, c] = 0.0
+    hit = 0
+    f0 = 0.0
+    f1 = 0.0
+    f2 = 0.0
+    t0 = 0.0
+    t1 = 0.0
+    t2 = 0.0
+    ri = r[i]
+    for k in range(istart[i], istart[i + 1]):
+        if touch[k] == 0:
+            continue
+        f0 += rf[k, 0]
+        f1 += rf[k, 1]
+        f2 += rf[k, 2]
+        t0 -= ri * rc[k, 0]
+        t1 -= ri * rc[k, 1]
+        t2 -= ri * rc[k, 2]
+        im = img[k]
+        if im != 0:
+            row = npl + im - 1  # arrays3d.mirror_row
             for c in range(3):
-                if fb[i, b, c] != 0.0:
-                    fb[i, b, c] = 0.0
-        hit = 0
-        f0 = 0.0
-        f1 = 0.0
-        f2 = 0.0
-        t0 = 0.0
-        t1 = 0.0
-        t2 = 0.0
-        ri = r[i]
-        for k in range(istart[i], istart[i + 1]):
-            if touch[k] == 0:
-                continue
-            f0 += rf[k, 0]
-            f1 += rf[k, 1]
-            f2 += rf[k, 2]
-            t0 -= ri * rc[k, 0]
-            t1 -= ri * rc[k, 1]
-            t2 -= ri * rc[k, 2]
-            im = img[k]
-            if im != 0:
-                row = npl + im - 1  # arrays3d.mirror_row
-                for c in range(3):
-                    fb[i, row, c] += rf[k, c]
-                hit = 1
-        for s in range(tstart[i], tstart[i + 1]):
-            k = trec[s]
-            if touch[k] == 0:
-                continue
-            f0 -= rf[k, 0]
-            f1 -= rf[k, 1]
-            f2 -= rf[k, 2]
-            t0 -= ri * rc[k, 0]
-            t1 -= ri * rc[k, 1]
-            t2 -= ri * rc[k, 2]
-        ttouch[i] = 0
-        for b in range(npl):
-            n0 = plane[b, 0]
-            n1 = plane[b, 1]
-            n2 = plane[b, 2]
-            gap = x[i, 0] * n0 + x[i, 1] * n1 + x[i, 2] * n2 - plane[b, 3]
-            delta = ri - gap
-            inside = delta > 0.0
-            if inside and disc[b, 3] < np.inf:
-                q0 = x[i, 0] - disc[b, 0]
-                q1 = x[i, 1] - disc[b, 1]
-                q2 = x[i, 2] - disc[b, 2]
-                qn = q0 * n0 + q1 * n1 + q2 * n2
-                q0 -= qn * n0
-                q1 -= qn * n1
-                q2 -= qn * n2
-                inside = q0 * q0 + q1 * q1 + q2 * q2 <= disc[b, 3] ** 2
-            if not inside:
-                for c in range(3):
-                    xiw[i, b, c] = 0.0
-                continue
-            c0 = ri * w[i, 0]
-            c1 = ri * w[i, 1]
-            c2 = ri * w[i, 2]
-            vr0 = v[i, 0] - (c1 * n2 - c2 * n1)
-            vr1 = v[i, 1] - (c2 * n0 - c0 * n2)
-            vr2 = v[i, 2] - (c0 * n1 - c1 * n0)
-            vn = vr0 * n0 + vr1 * n1 + vr2 * n2
-            fn, cdash = record_normal(law_w, m[i], ri, delta, -vn)
-            fs0, fs1, fs2, s0, s1, s2 = record_tangential(
-                law_w, disc[b, 4], ri, delta, fn, dt, (xiw[i, b, 0], xiw[i, b, 1], xiw[i, b, 2]),
-                (n0, n1, n2), (vr0 - vn * n0, vr1 - vn * n1, vr2 - vn * n2))
-            xiw[i, b, 0] = s0
-            xiw[i, b, 1] = s1
-            xiw[i, b, 2] = s2
-            g0 = fn * n0 + fs0
-            g1 = fn * n1 + fs1
-            g2 = fn * n2 + fs2
-            f0 += g0
-            f1 += g1
-            f2 += g2
-            t0 -= ri * (n1 * fs2 - n2 * fs1)
-            t1 -= ri * (n2 * fs0 - n0 * fs2)
-            t2 -= ri * (n0 * fs1 - n1 * fs0)
-            fb[i, b, 0] = g0
-            fb[i, b, 1] = g1
-            fb[i, b, 2] = g2
+                fb[i, row, c] += rf[k, c]
             hit = 1
-            if b == 0:
-                ttouch[i] = 1
-        near[i] = hit
-        f[i, 0] = f0
-        f[i, 1] = f1
-        f[i, 2] = f2
-        tq[i, 0] = t0
-        tq[i, 1] = t1
-        tq[i, 2] = t2
+    for s in range(tstart[i], tstart[i + 1]):
+        k = trec[s]
+        if touch[k] == 0:
+            continue
+        f0 -= rf[k, 0]
+        f1 -= rf[k, 1]
+        f2 -= rf[k, 2]
+        t0 -= ri * rc[k, 0]
+        t1 -= ri * rc[k, 1]
+        t2 -= ri * rc[k, 2]
+    ttouch[i] = 0
+    for b in range(npl):
+        n0 = plane[b, 0]
+        n1 = plane[b, 1]
+        n2 = plane[b, 2]
+        gap = x[i, 0] * n0 + x[i, 1] * n1 + x[i, 2] * n2 - plane[b, 3]
+        delta = ri - gap
+        inside = delta > 0.0
+        if inside and disc[b, 3] < np.inf:
+            q0 = x[i, 0] - disc[b, 0]
+            q1 = x[i, 1] - disc[b, 1]
+            q2 = x[i, 2] - disc[b, 2]
+            qn = q0 * n0 + q1 * n1 + q2 * n2
+            q0 -= qn * n0
+            q1 -= qn * n1
+            q2 -= qn * n2
+            inside = q0 * q0 + q1 * q1 + q2 * q2 <= disc[b, 3] ** 2
+        if not inside:
+            for c in range(3):
+                xiw[i, b, c] = 0.0
+            continue
+        c0 = ri * w[i, 0]
+        c1 = ri * w[i, 1]
+        c2 = ri * w[i, 2]
+        vr0 = v[i, 0] - (c1 * n2 - c2 * n1)
+        vr1 = v[i, 1] - (c2 * n0 - c0 * n2)
+        vr2 = v[i, 2] - (c0 * n1 - c1 * n0)
+        vn = vr0 * n0 + vr1 * n1 + vr2 * n2
+        fn, cdash = record_normal(law_w, m[i], ri, delta, -vn)
+        fs0, fs1, fs2, s0, s1, s2 = record_tangential(
+            law_w, disc[b, 4], ri, delta, fn, dt, (xiw[i, b, 0], xiw[i, b, 1], xiw[i, b, 2]),
+            (n0, n1, n2), (vr0 - vn * n0, vr1 - vn * n1, vr2 - vn * n2))
+        xiw[i, b, 0] = s0
+        xiw[i, b, 1] = s1
+        xiw[i, b, 2] = s2
+        g0 = fn * n0 + fs0
+        g1 = fn * n1 + fs1
+        g2 = fn * n2 + fs2
+        f0 += g0
+        f1 += g1
+        f2 += g2
+        t0 -= ri * (n1 * fs2 - n2 * fs1)
+        t1 -= ri * (n2 * fs0 - n0 * fs2)
+        t2 -= ri * (n0 * fs1 - n1 * fs0)
+        fb[i, b, 0] = g0
+        fb[i, b, 1] = g1
+        fb[i, b, 2] = g2
+        hit = 1
+        if b == 0:
+            ttouch[i] = 1
+    near[i] = hit
+    f[i, 0] = f0
+    f[i, 1] = f1
+    f[i, 2] = f2
+    tq[i, 0] = t0
+    tq[i, 1] = t1
+    tq[i, 2] = t2
 
 
 @njit(cache=True)

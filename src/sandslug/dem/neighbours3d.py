@@ -25,6 +25,22 @@ from numba import njit, prange
 
 from .arrays3d import Pairs3
 
+BLOCK_BITS = 8
+N_BLOCKS = 1 << BLOCK_BITS  # the parallel loops' blocks of spheres (or records)
+
+
+@njit(cache=True, inline="always")
+def block_range(q, n):
+    """Items [a, b) of iteration q of ``prange(N_BLOCKS)``: the items 0 … n − 1 cut into
+    N_BLOCKS contiguous blocks, block number q bit-reversed, so that each thread's contiguous
+    share of the iterations (numba's static schedule) takes blocks from all over the items (the
+    dense, touching part of a slug is a run of indices): with 2 threads, one takes the even
+    blocks, the other the odd ones. Each item is computed as in any order: no bit changes."""
+    b = 0
+    for k in range(BLOCK_BITS):  # (q, a parallel loop's index, is never written)
+        b |= ((q >> k) & 1) << (BLOCK_BITS - 1 - k)
+    return (b * n) // N_BLOCKS, ((b + 1) * n) // N_BLOCKS
+
 
 class Grid(NamedTuple):
     """Cells of the list build: cell (N,) of each sphere; order, start: spheres by cell (CSR);
@@ -252,33 +268,41 @@ def _image_kind(box, a):
 @njit(parallel=True, cache=True)
 def _search_pass(x, r, xs, rs, order, start, box, gi, gf, buf, cnt):
     """The one search: each sphere's keys into its row of buf, sorted (insertion sort: short
-    rows), their number into cnt[i + 1]. (_candidates is inlined and called only near a mirror
-    for an image: a call with array arguments counts references, ~0.1 µs.) Returns the largest number (> buf.shape[1] − 1: the
-    rows were too narrow, search again)."""
+    rows), their number into cnt[i + 1]. Returns the largest number (> buf.shape[1] − 1: the
+    rows were too narrow, search again). (_candidates is inlined and called for an image only
+    near its mirror: a call with array arguments counts references, ~0.1 µs.)"""
     n = x.shape[0]
     rmax = r.max()
     nimg = _n_images(box)
     most = np.zeros(n, np.int64)
-    for i in prange(n):
-        c = 0
-        cut = r[i] + rmax + box.skin
-        for a in range(nimg):
-            im = _image_kind(box, a)
-            if ((im & 1) and x[i, 0] > cut) or ((im & 2) and x[i, 1] > cut):
-                continue  # too far from the mirror (the test _candidates begins with)
-            c = _candidates(i, im, x[i, 0], x[i, 1], x[i, 2], r[i], rmax, xs, rs, order, start,
-                            box, gi, gf, buf, c)
-        cnt[i + 1] = c
-        most[i] = c
-        if c < buf.shape[1]:
-            for a in range(1, c):
-                kk = buf[i, a]
-                b = a - 1
-                while b >= 0 and buf[i, b] > kk:
-                    buf[i, b + 1] = buf[i, b]
-                    b -= 1
-                buf[i, b + 1] = kk
+    for q in prange(N_BLOCKS):
+        ia, ib = block_range(q, n)
+        for i in range(ia, ib):
+            _search_one(i, x, r, rmax, nimg, xs, rs, order, start, box, gi, gf, buf, cnt, most)
     return most.max() if n else 0
+
+
+@njit(cache=True, inline="always")
+def _search_one(i, x, r, rmax, nimg, xs, rs, order, start, box, gi, gf, buf, cnt, most):
+    """Sphere i's part of :func:`_search_pass`."""
+    c = 0
+    cut = r[i] + rmax + box.skin
+    for a in range(nimg):
+        im = _image_kind(box, a)
+        if ((im & 1) and x[i, 0] > cut) or ((im & 2) and x[i, 1] > cut):
+            continue  # too far from the mirror (the test _candidates begins with)
+        c = _candidates(i, im, x[i, 0], x[i, 1], x[i, 2], r[i], rmax, xs, rs, order, start,
+                        box, gi, gf, buf, c)
+    cnt[i + 1] = c
+    most[i] = c
+    if c < buf.shape[1]:
+        for a in range(1, c):
+            kk = buf[i, a]
+            b = a - 1
+            while b >= 0 and buf[i, b] > kk:
+                buf[i, b + 1] = buf[i, b]
+                b -= 1
+            buf[i, b + 1] = kk
 
 
 @njit(parallel=True, cache=True)
@@ -288,30 +312,41 @@ def _fill_pass(buf, istart, ost, opj, oimg, oxi, orf, orc, otouch, pi, pj, img, 
     record of the old list merged in by key (a new record: zeros), so that a record out of
     contact keeps xi = rf = rc = 0, touch = 0 (:func:`.contact3d.record_forces` writes those
     only on leaving contact)."""
-    for i in prange(istart.shape[0] - 1):
-        k0 = istart[i]
-        ko = ost[i]
-        kend = ost[i + 1]
-        for a in range(istart[i + 1] - k0):
-            key = buf[i, a]
-            k = k0 + a
-            pi[k] = i
-            pj[k] = key // 4
-            img[k] = key % 4
-            while ko < kend and 4 * opj[ko] + oimg[ko] < key:
-                ko += 1
-            if ko < kend and 4 * opj[ko] + oimg[ko] == key:
-                for c in range(3):
-                    xi[k, c] = oxi[ko, c]
-                    rf[k, c] = orf[ko, c]
-                    rc[k, c] = orc[ko, c]
-                touch[k] = otouch[ko]
-            else:
-                for c in range(3):
-                    xi[k, c] = 0.0
-                    rf[k, c] = 0.0
-                    rc[k, c] = 0.0
-                touch[k] = 0
+    n = istart.shape[0] - 1
+    for q in prange(N_BLOCKS):
+        ia, ib = block_range(q, n)
+        for i in range(ia, ib):
+            _fill_one(i, buf, istart, ost, opj, oimg, oxi, orf, orc, otouch, pi, pj, img, xi, rf,
+                      rc, touch)
+
+
+@njit(cache=True, inline="always")
+def _fill_one(i, buf, istart, ost, opj, oimg, oxi, orf, orc, otouch, pi, pj, img, xi, rf, rc,
+              touch):
+    """Sphere i's part of :func:`_fill_pass`."""
+    k0 = istart[i]
+    ko = ost[i]
+    kend = ost[i + 1]
+    for a in range(istart[i + 1] - k0):
+        key = buf[i, a]
+        k = k0 + a
+        pi[k] = i
+        pj[k] = key // 4
+        img[k] = key % 4
+        while ko < kend and 4 * opj[ko] + oimg[ko] < key:
+            ko += 1
+        if ko < kend and 4 * opj[ko] + oimg[ko] == key:
+            for c in range(3):
+                xi[k, c] = oxi[ko, c]
+                rf[k, c] = orf[ko, c]
+                rc[k, c] = orc[ko, c]
+            touch[k] = otouch[ko]
+        else:
+            for c in range(3):
+                xi[k, c] = 0.0
+                rf[k, c] = 0.0
+                rc[k, c] = 0.0
+            touch[k] = 0
 
 
 @njit(cache=True)
