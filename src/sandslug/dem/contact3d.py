@@ -1,15 +1,22 @@
 """Sphere contacts as records: geometry → law → a fixed-order sum (LAMMPS GRANULAR's shape).
 
-1. :func:`record_forces` (parallel over records): the geometry of each record (i, j, img) —
-   normal n from j (or j's mirror image) to i, overlap δ = r_i + r_j − |x_i − x_j|, the relative
-   velocity of the contact points v_r = v_i − v_j − (r_i ω_i + r_j ω_j) × n, r_eff, m_eff, the
-   record's spring — goes to the law (:mod:`.laws`: ``record_normal``, ``record_tangential``),
+1. :func:`record_forces` (parallel over spheres, each its own records): the geometry of each
+   record (i, j, img) — normal n from j (or j's mirror image) to i, overlap
+   δ = r_i + r_j − |x_i − x_j|, the relative velocity of the contact points
+   v_r = v_i − v_j − (r_i ω_i + r_j ω_j) × n, r_eff, m_eff, the record's spring — goes to the law
+   (:mod:`.laws`: ``record_normal``, ``record_tangential``),
    which returns F_n, F_s and the new spring; the record keeps F = F_n n + F_s (on i) and
    n × F_s (the torques are −r_i n × F_s on i and −r_j n × F_s on j, as gran/hooke/history).
+   A record out of contact is read (x only) but written only on leaving contact.
 2. :func:`gather` (parallel over spheres): each sphere sums its records in a fixed order (those
-   where it is i, then those where it is j, ascending), then its plane contacts; it writes only
-   its own rows, so 1, 2 or N threads give the same bits. The force on each boundary is then
-   summed over the spheres in index order (serial).
+   where it is i, then those where it is j, ascending), then its plane contacts (same pass); it
+   writes only its own rows, so 1, 2 or N threads give the same bits. The force on each boundary
+   is then summed over the spheres in index order (serial; the spheres no boundary touches add
+   nothing and are skipped).
+
+The parallel loops run over :data:`.neighbours3d.N_BLOCKS` blocks of spheres dealt to the threads
+by bit-reversed number (:func:`.neighbours3d.block_range`), so that each thread gets a share of
+the slug's dense, touching part.
 
 Mirror images: j's image across x_1 = 0 has x_1 → −x_1, v_1 → −v_1, ω → (ω_1, −ω_2, −ω_3)
 (ω is a pseudovector); across x_2 = 0 likewise. An image record acts on i only (its mirror,
@@ -71,192 +78,193 @@ def _separation(x, i, xj0, xj1, xj2, box):
 
 
 @njit(parallel=True, cache=True)
-def _records_par(x, v, w, r, m, pi, pj, img, xi, rf, rc, touch, law, box, dt):
+def _records_par(x, v, w, r, m, istart, pj, img, xi, rf, rc, touch, law, box, dt):
     """The records' loop on plain arrays (numba's parfors neither write through a NamedTuple's
-    fields nor pass one without reference counting in every iteration). Returns the number of
-    touching records. A record out of contact has xi = rf = rc = 0 and touch = 0: those are
-    written only when it leaves contact (most records: only x read, nothing written)."""
+    fields nor pass one without reference counting in every iteration), sphere by sphere (the
+    records of i are istart[i] … istart[i + 1] − 1). Returns the number of touching records. A
+    record out of contact has xi = rf = rc = 0 and touch = 0: those are written only when it
+    leaves contact (most records: only x read, nothing written)."""
     npc = 0
-    K = pi.shape[0]
+    n = x.shape[0]
     for q in prange(N_BLOCKS):
-        ka, kb = block_range(q, K)
-        for k in range(ka, kb):
-            npc += _record(k, x, v, w, r, m, pi, pj, img, xi, rf, rc, touch, law, box, dt)
+        ia, ib = block_range(q, n)
+        for i in range(ia, ib):
+            npc += _records_of(i, x, v, w, r, m, istart, pj, img, xi, rf, rc, touch, law, box, dt)
     return npc
 
 
 @njit(cache=True, inline="always")
-def _record(k, x, v, w, r, m, pi, pj, img, xi, rf, rc, touch, law, box, dt):
-    """Record k's part of :func:`_records_par`: 1 if touching."""
-    i = pi[k]
-    j = pj[k]
-    im = img[k]
-    xj0, xj1, xj2 = _image_x(x, j, im)
-    d0, d1, d2 = _separation(x, i, xj0, xj1, xj2, box)
-    dist2 = d0 * d0 + d1 * d1 + d2 * d2
-    rs = r[i] + r[j]
-    if dist2 >= rs * rs:  # most records: v, w of j not read
-        if touch[k] != 0:
-            for a in range(3):
-                xi[k, a] = 0.0
-                rf[k, a] = 0.0
-                rc[k, a] = 0.0
-            touch[k] = 0
-        return 0
-    vj0, vj1, vj2, wj0, wj1, wj2 = _image_vw(v, w, j, im)
-    dist = math.sqrt(dist2)
-    n0 = d0 / dist
-    n1 = d1 / dist
-    n2 = d2 / dist
-    delta = rs - dist
-    c0 = r[i] * w[i, 0] + r[j] * wj0
-    c1 = r[i] * w[i, 1] + r[j] * wj1
-    c2 = r[i] * w[i, 2] + r[j] * wj2
-    vr0 = v[i, 0] - vj0 - (c1 * n2 - c2 * n1)
-    vr1 = v[i, 1] - vj1 - (c2 * n0 - c0 * n2)
-    vr2 = v[i, 2] - vj2 - (c0 * n1 - c1 * n0)
-    vn = vr0 * n0 + vr1 * n1 + vr2 * n2
-    meff = m[i] * m[j] / (m[i] + m[j])
-    reff = r[i] * r[j] / rs
-    fn, cdash = record_normal(law, meff, reff, delta, -vn)
-    fs0, fs1, fs2, s0, s1, s2 = record_tangential(
-        law, law.mu, reff, delta, fn, dt, (xi[k, 0], xi[k, 1], xi[k, 2]), (n0, n1, n2),
-        (vr0 - vn * n0, vr1 - vn * n1, vr2 - vn * n2))
-    xi[k, 0] = s0
-    xi[k, 1] = s1
-    xi[k, 2] = s2
-    rf[k, 0] = fn * n0 + fs0
-    rf[k, 1] = fn * n1 + fs1
-    rf[k, 2] = fn * n2 + fs2
-    rc[k, 0] = n1 * fs2 - n2 * fs1
-    rc[k, 1] = n2 * fs0 - n0 * fs2
-    rc[k, 2] = n0 * fs1 - n1 * fs0
-    touch[k] = 1
-    return 1
+def _records_of(i, x, v, w, r, m, istart, pj, img, xi, rf, rc, touch, law, box, dt):
+    """Sphere i's records in :func:`_records_par`: how many touch."""
+    nt = 0
+    for k in range(istart[i], istart[i + 1]):
+        j = pj[k]
+        im = img[k]
+        xj0, xj1, xj2 = _image_x(x, j, im)
+        d0, d1, d2 = _separation(x, i, xj0, xj1, xj2, box)
+        dist2 = d0 * d0 + d1 * d1 + d2 * d2
+        rs = r[i] + r[j]
+        if dist2 >= rs * rs:  # most records: v, w of j not read
+            if touch[k] != 0:
+                for a in range(3):
+                    xi[k, a] = 0.0
+                    rf[k, a] = 0.0
+                    rc[k, a] = 0.0
+                touch[k] = 0
+            continue
+        vj0, vj1, vj2, wj0, wj1, wj2 = _image_vw(v, w, j, im)
+        dist = math.sqrt(dist2)
+        n0 = d0 / dist
+        n1 = d1 / dist
+        n2 = d2 / dist
+        delta = rs - dist
+        c0 = r[i] * w[i, 0] + r[j] * wj0
+        c1 = r[i] * w[i, 1] + r[j] * wj1
+        c2 = r[i] * w[i, 2] + r[j] * wj2
+        vr0 = v[i, 0] - vj0 - (c1 * n2 - c2 * n1)
+        vr1 = v[i, 1] - vj1 - (c2 * n0 - c0 * n2)
+        vr2 = v[i, 2] - vj2 - (c0 * n1 - c1 * n0)
+        vn = vr0 * n0 + vr1 * n1 + vr2 * n2
+        meff = m[i] * m[j] / (m[i] + m[j])
+        reff = r[i] * r[j] / rs
+        fn, cdash = record_normal(law, meff, reff, delta, -vn)
+        fs0, fs1, fs2, s0, s1, s2 = record_tangential(
+            law, law.mu, reff, delta, fn, dt, (xi[k, 0], xi[k, 1], xi[k, 2]), (n0, n1, n2),
+            (vr0 - vn * n0, vr1 - vn * n1, vr2 - vn * n2))
+        xi[k, 0] = s0
+        xi[k, 1] = s1
+        xi[k, 2] = s2
+        rf[k, 0] = fn * n0 + fs0
+        rf[k, 1] = fn * n1 + fs1
+        rf[k, 2] = fn * n2 + fs2
+        rc[k, 0] = n1 * fs2 - n2 * fs1
+        rc[k, 1] = n2 * fs0 - n0 * fs2
+        rc[k, 2] = n0 * fs1 - n1 * fs0
+        touch[k] = 1
+        nt += 1
+    return nt
 
 
 @njit(cache=True)
 def record_forces(d, p, law, box, dt):
     """Step 1: every record's force and n × F_s into p.rf, p.rc, touch flags into p.touch, the
     springs advanced (reset to zero out of contact). Returns the number of touching records."""
-    return _records_par(d.x, d.v, d.w, d.r, d.m, p.pi, p.pj, p.img, p.xi, p.rf, p.rc, p.touch,
-                        law, box, dt)
+    return _records_par(d.x, d.v, d.w, d.r, d.m, p.istart, p.pj, p.img, p.xi, p.rf, p.rc,
+                        p.touch, law, box, dt)
 
 
 @njit(parallel=True, cache=True)
-def _gather_par(x, v, w, r, m, f, tq, istart, tstart, trec, img, rf, rc, touch, xiw, fb, ttouch,
-                near, plane, disc, law_w, dt):
+def _gather_par(d, p, walls, pl, near, law_w, dt):
     """Each sphere's records in a fixed order: where it is i, then where it is j (ascending),
-    then each plane (plane (P, 4): n, offset; disc (P, 5): centre, radius, μ): f, tq, fb[i], the
-    target flag, and near[i] = 1 where a boundary touches sphere i (else its fb[i] is all +0)."""
+    then each plane (pl.plane (P, 4): n, offset; pl.disc (P, 5): centre, radius, μ): f, tq,
+    fb[i], the target flag, and near[i] = 1 where a boundary touches sphere i (else its fb[i] is
+    all +0). The structures are unpacked before the loop (its body sees plain arrays only)."""
+    x, v, w, r, m, f, tq = d.x, d.v, d.w, d.r, d.m, d.f, d.tq
+    istart, tstart, trec, img = p.istart, p.tstart, p.trec, p.img
+    rf, rc, touch = p.rf, p.rc, p.touch
+    xiw, fb, ttouch = walls.xiw, walls.fb, walls.ttouch
+    plane, disc = pl.plane, pl.disc
+    npl = plane.shape[0]
+    nb = fb.shape[1]
     n = r.shape[0]
     for q in prange(N_BLOCKS):
         ia, ib = block_range(q, n)
         for i in range(ia, ib):
-            _gather_one(i, x, v, w, r, m, f, tq, istart, tstart, trec, img, rf, rc, touch, xiw,
-                        fb, ttouch, near, plane, disc, law_w, dt)
-
-
-@njit(cache=True, inline="always")
-def _gather_one(i, x, v, w, r, m, f, tq, istart, tstart, trec, img, rf, rc, touch, xiw, fb,
-                ttouch, near, plane, disc, law_w, dt):
-    """Sphere i's part of :func:`_gather_par`."""
-    npl = plane.shape[0]
-    nb = fb.shape[1]
-    for b in range(nb):  # read, written only where not zero (most spheres: no boundary)
-        for c in range(3):
-            if fb[i, b, c] != 0.0:
-                fb[i, b, c] = 0.0
-    hit = 0
-    f0 = 0.0
-    f1 = 0.0
-    f2 = 0.0
-    t0 = 0.0
-    t1 = 0.0
-    t2 = 0.0
-    ri = r[i]
-    for k in range(istart[i], istart[i + 1]):
-        if touch[k] == 0:
-            continue
-        f0 += rf[k, 0]
-        f1 += rf[k, 1]
-        f2 += rf[k, 2]
-        t0 -= ri * rc[k, 0]
-        t1 -= ri * rc[k, 1]
-        t2 -= ri * rc[k, 2]
-        im = img[k]
-        if im != 0:
-            row = npl + im - 1  # arrays3d.mirror_row
-            for c in range(3):
-                fb[i, row, c] += rf[k, c]
-            hit = 1
-    for s in range(tstart[i], tstart[i + 1]):
-        k = trec[s]
-        if touch[k] == 0:
-            continue
-        f0 -= rf[k, 0]
-        f1 -= rf[k, 1]
-        f2 -= rf[k, 2]
-        t0 -= ri * rc[k, 0]
-        t1 -= ri * rc[k, 1]
-        t2 -= ri * rc[k, 2]
-    ttouch[i] = 0
-    for b in range(npl):
-        n0 = plane[b, 0]
-        n1 = plane[b, 1]
-        n2 = plane[b, 2]
-        gap = x[i, 0] * n0 + x[i, 1] * n1 + x[i, 2] * n2 - plane[b, 3]
-        delta = ri - gap
-        inside = delta > 0.0
-        if inside and disc[b, 3] < np.inf:
-            q0 = x[i, 0] - disc[b, 0]
-            q1 = x[i, 1] - disc[b, 1]
-            q2 = x[i, 2] - disc[b, 2]
-            qn = q0 * n0 + q1 * n1 + q2 * n2
-            q0 -= qn * n0
-            q1 -= qn * n1
-            q2 -= qn * n2
-            inside = q0 * q0 + q1 * q1 + q2 * q2 <= disc[b, 3] ** 2
-        if not inside:
-            for c in range(3):
-                xiw[i, b, c] = 0.0
-            continue
-        c0 = ri * w[i, 0]
-        c1 = ri * w[i, 1]
-        c2 = ri * w[i, 2]
-        vr0 = v[i, 0] - (c1 * n2 - c2 * n1)
-        vr1 = v[i, 1] - (c2 * n0 - c0 * n2)
-        vr2 = v[i, 2] - (c0 * n1 - c1 * n0)
-        vn = vr0 * n0 + vr1 * n1 + vr2 * n2
-        fn, cdash = record_normal(law_w, m[i], ri, delta, -vn)
-        fs0, fs1, fs2, s0, s1, s2 = record_tangential(
-            law_w, disc[b, 4], ri, delta, fn, dt, (xiw[i, b, 0], xiw[i, b, 1], xiw[i, b, 2]),
-            (n0, n1, n2), (vr0 - vn * n0, vr1 - vn * n1, vr2 - vn * n2))
-        xiw[i, b, 0] = s0
-        xiw[i, b, 1] = s1
-        xiw[i, b, 2] = s2
-        g0 = fn * n0 + fs0
-        g1 = fn * n1 + fs1
-        g2 = fn * n2 + fs2
-        f0 += g0
-        f1 += g1
-        f2 += g2
-        t0 -= ri * (n1 * fs2 - n2 * fs1)
-        t1 -= ri * (n2 * fs0 - n0 * fs2)
-        t2 -= ri * (n0 * fs1 - n1 * fs0)
-        fb[i, b, 0] = g0
-        fb[i, b, 1] = g1
-        fb[i, b, 2] = g2
-        hit = 1
-        if b == 0:
-            ttouch[i] = 1
-    near[i] = hit
-    f[i, 0] = f0
-    f[i, 1] = f1
-    f[i, 2] = f2
-    tq[i, 0] = t0
-    tq[i, 1] = t1
-    tq[i, 2] = t2
+            for b in range(nb):  # read, written only where not zero (most spheres: no boundary)
+                for c in range(3):
+                    if fb[i, b, c] != 0.0:
+                        fb[i, b, c] = 0.0
+            hit = 0
+            f0 = 0.0
+            f1 = 0.0
+            f2 = 0.0
+            t0 = 0.0
+            t1 = 0.0
+            t2 = 0.0
+            ri = r[i]
+            for k in range(istart[i], istart[i + 1]):
+                if touch[k] == 0:
+                    continue
+                f0 += rf[k, 0]
+                f1 += rf[k, 1]
+                f2 += rf[k, 2]
+                t0 -= ri * rc[k, 0]
+                t1 -= ri * rc[k, 1]
+                t2 -= ri * rc[k, 2]
+                im = img[k]
+                if im != 0:
+                    row = npl + im - 1  # arrays3d.mirror_row
+                    for c in range(3):
+                        fb[i, row, c] += rf[k, c]
+                    hit = 1
+            for s in range(tstart[i], tstart[i + 1]):
+                k = trec[s]
+                if touch[k] == 0:
+                    continue
+                f0 -= rf[k, 0]
+                f1 -= rf[k, 1]
+                f2 -= rf[k, 2]
+                t0 -= ri * rc[k, 0]
+                t1 -= ri * rc[k, 1]
+                t2 -= ri * rc[k, 2]
+            ttouch[i] = 0
+            for b in range(npl):
+                n0 = plane[b, 0]
+                n1 = plane[b, 1]
+                n2 = plane[b, 2]
+                gap = x[i, 0] * n0 + x[i, 1] * n1 + x[i, 2] * n2 - plane[b, 3]
+                delta = ri - gap
+                inside = delta > 0.0
+                if inside and disc[b, 3] < np.inf:
+                    q0 = x[i, 0] - disc[b, 0]
+                    q1 = x[i, 1] - disc[b, 1]
+                    q2 = x[i, 2] - disc[b, 2]
+                    qn = q0 * n0 + q1 * n1 + q2 * n2
+                    q0 -= qn * n0
+                    q1 -= qn * n1
+                    q2 -= qn * n2
+                    inside = q0 * q0 + q1 * q1 + q2 * q2 <= disc[b, 3] ** 2
+                if not inside:
+                    for c in range(3):
+                        xiw[i, b, c] = 0.0
+                    continue
+                c0 = ri * w[i, 0]
+                c1 = ri * w[i, 1]
+                c2 = ri * w[i, 2]
+                vr0 = v[i, 0] - (c1 * n2 - c2 * n1)
+                vr1 = v[i, 1] - (c2 * n0 - c0 * n2)
+                vr2 = v[i, 2] - (c0 * n1 - c1 * n0)
+                vn = vr0 * n0 + vr1 * n1 + vr2 * n2
+                fn, cdash = record_normal(law_w, m[i], ri, delta, -vn)
+                fs0, fs1, fs2, s0, s1, s2 = record_tangential(
+                    law_w, disc[b, 4], ri, delta, fn, dt,
+                    (xiw[i, b, 0], xiw[i, b, 1], xiw[i, b, 2]),
+                    (n0, n1, n2), (vr0 - vn * n0, vr1 - vn * n1, vr2 - vn * n2))
+                xiw[i, b, 0] = s0
+                xiw[i, b, 1] = s1
+                xiw[i, b, 2] = s2
+                g0 = fn * n0 + fs0
+                g1 = fn * n1 + fs1
+                g2 = fn * n2 + fs2
+                f0 += g0
+                f1 += g1
+                f2 += g2
+                t0 -= ri * (n1 * fs2 - n2 * fs1)
+                t1 -= ri * (n2 * fs0 - n0 * fs2)
+                t2 -= ri * (n0 * fs1 - n1 * fs0)
+                fb[i, b, 0] = g0
+                fb[i, b, 1] = g1
+                fb[i, b, 2] = g2
+                hit = 1
+                if b == 0:
+                    ttouch[i] = 1
+            near[i] = hit
+            f[i, 0] = f0
+            f[i, 1] = f1
+            f[i, 2] = f2
+            tq[i, 0] = t0
+            tq[i, 1] = t1
+            tq[i, 2] = t2
 
 
 @njit(cache=True)
@@ -269,8 +277,7 @@ def gather(d, p, walls, pl, law_w, dt):
     fb = walls.fb
     nb = fb.shape[1]
     near = np.empty(n, np.int8)
-    _gather_par(d.x, d.v, d.w, d.r, d.m, d.f, d.tq, p.istart, p.tstart, p.trec, p.img, p.rf,
-                p.rc, p.touch, walls.xiw, fb, walls.ttouch, near, pl.plane, pl.disc, law_w, dt)
+    _gather_par(d, p, walls, pl, near, law_w, dt)
     fw = walls.fwall
     for b in range(nb):
         for c in range(3):

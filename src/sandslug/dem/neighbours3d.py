@@ -175,9 +175,9 @@ def _candidates(i, img, q0, q1, q2, ri, rmax, xs, rs, order, start, box, gi, gf,
     column c on: returns c + their number. The row holds buf.shape[1] − 1 keys 4 j + img; past
     that the count goes on but the keys land in the last column (the caller then searches again
     with wider rows). xs, rs: the positions and radii in cell order (``order``), so the spheres
-    of a row of cells are contiguous; q sphere i's centre, ri its radius. The grid as plain arrays (this
-    runs once per sphere and image in a parallel loop): gi = n (3), noff (3), per (3),
-    offs (9); gf = cs (3), lo (3)."""
+    of a row of cells are contiguous; q sphere i's centre, ri its radius. The grid as plain
+    arrays (this runs once per sphere and image in a parallel loop): gi = n (3), noff (3),
+    per (3), offs (9); gf = cs (3), lo (3)."""
     cut = ri + rmax + box.skin
     if img & 1:
         if q0 > cut:
@@ -316,37 +316,29 @@ def _fill_pass(buf, istart, ost, opj, oimg, oxi, orf, orc, otouch, pi, pj, img, 
     for q in prange(N_BLOCKS):
         ia, ib = block_range(q, n)
         for i in range(ia, ib):
-            _fill_one(i, buf, istart, ost, opj, oimg, oxi, orf, orc, otouch, pi, pj, img, xi, rf,
-                      rc, touch)
-
-
-@njit(cache=True, inline="always")
-def _fill_one(i, buf, istart, ost, opj, oimg, oxi, orf, orc, otouch, pi, pj, img, xi, rf, rc,
-              touch):
-    """Sphere i's part of :func:`_fill_pass`."""
-    k0 = istart[i]
-    ko = ost[i]
-    kend = ost[i + 1]
-    for a in range(istart[i + 1] - k0):
-        key = buf[i, a]
-        k = k0 + a
-        pi[k] = i
-        pj[k] = key // 4
-        img[k] = key % 4
-        while ko < kend and 4 * opj[ko] + oimg[ko] < key:
-            ko += 1
-        if ko < kend and 4 * opj[ko] + oimg[ko] == key:
-            for c in range(3):
-                xi[k, c] = oxi[ko, c]
-                rf[k, c] = orf[ko, c]
-                rc[k, c] = orc[ko, c]
-            touch[k] = otouch[ko]
-        else:
-            for c in range(3):
-                xi[k, c] = 0.0
-                rf[k, c] = 0.0
-                rc[k, c] = 0.0
-            touch[k] = 0
+            k0 = istart[i]
+            ko = ost[i]
+            kend = ost[i + 1]
+            for a in range(istart[i + 1] - k0):
+                key = buf[i, a]
+                k = k0 + a
+                pi[k] = i
+                pj[k] = key // 4
+                img[k] = key % 4
+                while ko < kend and 4 * opj[ko] + oimg[ko] < key:
+                    ko += 1
+                if ko < kend and 4 * opj[ko] + oimg[ko] == key:
+                    for c in range(3):
+                        xi[k, c] = oxi[ko, c]
+                        rf[k, c] = orf[ko, c]
+                        rc[k, c] = orc[ko, c]
+                    touch[k] = otouch[ko]
+                else:
+                    for c in range(3):
+                        xi[k, c] = 0.0
+                        rf[k, c] = 0.0
+                        rc[k, c] = 0.0
+                    touch[k] = 0
 
 
 @njit(cache=True)
