@@ -9,8 +9,10 @@ rebuilds and the target all active), then times ``steps`` steps at each thread c
 alternating the counts ``repeats`` times on the same state copy, and keeps the best of each.
 Prints one line per measurement and, with ``--json``, a last line of JSON:
 ``{"preset", "n_particles", "steps", "threads": [{"n", "particle_steps_per_s",
-"ns_per_particle_step"}], "speedup": {"2": ...}, "bitwise_same": true}`` (every thread count gave
-the same bits after the timed steps).
+"ns_per_particle_step", "cpu_ns_per_particle_step"}], "speedup": {"2": ...}, "bitwise_same": true,
+"ns_per_particle_step_1", "rebuilds_per_step"}`` (every thread count gave the same bits after the
+timed steps; cpu_ns: the process's CPU time, all threads, per sphere-step: on a loaded machine
+the wall time also holds the other processes' share, the CPU time much less so).
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from __future__ import annotations
 import argparse
 import copy
 import json
+import math
 import os
 import time
 
@@ -47,16 +50,22 @@ def main() -> None:
     start = copy.deepcopy(s.state())
     counts = list(range(1, numba.config.NUMBA_NUM_THREADS + 1))
     best: dict[int, float] = {}
+    cpu: dict[int, float] = {}
     finals: dict[int, np.ndarray] = {}
     for _ in range(a.repeats):
         for n in counts:
             numba.set_num_threads(n)
             s.restore(copy.deepcopy(start))
+            r0 = s.n_rebuilds
             t0 = time.perf_counter()
+            c0 = time.process_time()
             s.advance(a.steps)
             wall = time.perf_counter() - t0
+            c = (time.process_time() - c0) * 1e9 / (s.n * a.steps)
+            rebuilds = (s.n_rebuilds - r0) / a.steps
             rate = s.n * a.steps / wall
             best[n] = max(best.get(n, 0.0), rate)
+            cpu[n] = min(cpu.get(n, math.inf), c)
             finals[n] = np.concatenate([s.x.ravel(), s.v.ravel(), s.w.ravel()])
             print(f"threads {n}: {rate:.4g} sphere-steps/s ({1e9 / rate:.1f} ns/sphere-step)",
                   flush=True)
@@ -64,8 +73,10 @@ def main() -> None:
     out = dict(preset=a.preset, n_particles=s.n, steps=a.steps, pre=a.pre,
                pair_contacts=int(s.n_pair_contacts), target_contacts=int(s.n_target_contacts),
                threads=[dict(n=n, particle_steps_per_s=best[n],
-                             ns_per_particle_step=1e9 / best[n]) for n in counts],
-               speedup={str(n): best[n] / best[1] for n in counts}, bitwise_same=bool(same))
+                             ns_per_particle_step=1e9 / best[n], cpu_ns_per_particle_step=cpu[n])
+                        for n in counts],
+               speedup={str(n): best[n] / best[1] for n in counts}, bitwise_same=bool(same),
+               ns_per_particle_step_1=1e9 / best[1], rebuilds_per_step=rebuilds)
     if a.json:
         print(json.dumps(out))
 
