@@ -38,17 +38,33 @@ predictor with D̄ dt, the law at each point (laws3d.py), the forces on x^{n+1} 
 Σ_g V_g (dev σ_g : D̄_g + p_g tr D_c), V_g = det J_g.
 
 Stress rows: (σ11, σ22, σ33, σ23, σ13, σ12); plastic strains likewise with engineering shears.
+
+**The loop** (:func:`hex_elements`) runs over blocks of :data:`BLOCK` hexes (``prange``), each
+block in passes over its hexes: the nodes' x and v gathered into a hex-major table (row k,
+column h); the trial stresses and the enhanced strain (:func:`trial_block`); the laws
+(points outside the yield surface only, laws3d.hex_returns); the nodal forces
+(:func:`forces_block`). The trial and force passes are written without branches or calls, the
+eight points spelled out, over hex-major arrays: LLVM runs four hexes at once in SIMD lanes
+(without fast-math: no sum is reordered, the bits are those of one hex at a time).
 """
 
 from __future__ import annotations
 
 import math
 
+import llvmlite.binding as llvm
 import numba as nb
 import numpy as np
 
 from .constitutive.layout import E, K_LAM, K_MU, KIND, NU, RHO
-from .laws3d import FOAM_ID, returns
+from .laws3d import FOAM_ID, hex_returns
+
+# The passes run four hexes in SIMD lanes only if LLVM's loop vectorizer may check at run time
+# that their arrays do not overlap: more segments than its default limits (as fe/quad.py), and
+# more loads of one table than it compares by default when it merges their checks (100).
+for _opt in ("-runtime-memory-check-threshold=256", "-vectorize-memory-check-threshold=256",
+             "-vectorize-scev-check-threshold=256", "-memory-check-merge-threshold=4096"):
+    llvm.set_option("sandslug", _opt)
 
 G = 1.0 / math.sqrt(3.0)
 # node signs (ξ_I, η_I, ζ_I)
@@ -58,76 +74,144 @@ ZETA_N = (-1.0, -1.0, -1.0, -1.0, 1.0, 1.0, 1.0, 1.0)
 # h_k(I) for k = 1 … 7: ξ, η, ζ, ξη, ηζ, ξζ, ξηζ
 HK = np.array([[XI_N[i], ETA_N[i], ZETA_N[i], XI_N[i] * ETA_N[i], ETA_N[i] * ZETA_N[i],
                 XI_N[i] * ZETA_N[i], XI_N[i] * ETA_N[i] * ZETA_N[i]] for i in range(8)])
-# scratch row layout per element (HexScratch.W): position coefficients on the mid-step
-# configuration, of the velocity, of x^{n+1}, the power's G_k; each 21 = 7 coefficients × 3
-CM, CV, CN, CG = 0, 21, 42, 63
-N_W = 84
 N_SIG = 6
+# The element loop's block tables (HexScratch): row r of the block's hex j at r BLOCK + j.
+# The gathered W: x_d of node i in row 8d + i, v_d in 24 + 8d + i, σ^n of point g in S_ROW + 6g …,
+# λ and μ in LAM_ROW, LAM_ROW + 1; T: point g's stress in rows 6g …, its volume in VOL_ROW + g.
+BLOCK = 32  # hexes per block of the element loop
+S_ROW = 48
+LAM_ROW = 96
+N_W = 98
+VOL_ROW = 48
+N_T = 56
 DT_FACTOR = 0.9  # of the characteristic length V / (largest face area)
 
 
+# A field is (cx, cy, cz), each the coefficients (c1 … c7) of one component (module docstring).
+
 @nb.njit(cache=True, inline="always")
-def coefficients(w, base, x, hexes, h, d, back, v):
-    """w[base + 3(k − 1) + d] = c_k of component d of the nodal field x − back·v of hex h."""
-    u0 = x[hexes[h, 0], d] - back * v[hexes[h, 0], d]
-    u1 = x[hexes[h, 1], d] - back * v[hexes[h, 1], d]
-    u2 = x[hexes[h, 2], d] - back * v[hexes[h, 2], d]
-    u3 = x[hexes[h, 3], d] - back * v[hexes[h, 3], d]
-    u4 = x[hexes[h, 4], d] - back * v[hexes[h, 4], d]
-    u5 = x[hexes[h, 5], d] - back * v[hexes[h, 5], d]
-    u6 = x[hexes[h, 6], d] - back * v[hexes[h, 6], d]
-    u7 = x[hexes[h, 7], d] - back * v[hexes[h, 7], d]
-    w[base + d] = 0.125 * (-u0 + u1 + u2 - u3 - u4 + u5 + u6 - u7)
-    w[base + 3 + d] = 0.125 * (-u0 - u1 + u2 + u3 - u4 - u5 + u6 + u7)
-    w[base + 6 + d] = 0.125 * (-u0 - u1 - u2 - u3 + u4 + u5 + u6 + u7)
-    w[base + 9 + d] = 0.125 * (u0 - u1 + u2 - u3 + u4 - u5 + u6 - u7)
-    w[base + 12 + d] = 0.125 * (u0 + u1 - u2 - u3 - u4 - u5 + u6 + u7)
-    w[base + 15 + d] = 0.125 * (u0 - u1 - u2 + u3 - u4 + u5 + u6 - u7)
-    w[base + 18 + d] = 0.125 * (-u0 + u1 - u2 + u3 + u4 - u5 + u6 - u7)
+def coef(u0, u1, u2, u3, u4, u5, u6, u7):
+    """(c1 … c7) of the nodal values u0 … u7."""
+    return (0.125 * (-u0 + u1 + u2 - u3 - u4 + u5 + u6 - u7),
+            0.125 * (-u0 - u1 + u2 + u3 - u4 - u5 + u6 + u7),
+            0.125 * (-u0 - u1 - u2 - u3 + u4 + u5 + u6 + u7),
+            0.125 * (u0 - u1 + u2 - u3 + u4 - u5 + u6 - u7),
+            0.125 * (u0 + u1 - u2 - u3 - u4 - u5 + u6 + u7),
+            0.125 * (u0 - u1 - u2 + u3 - u4 + u5 + u6 - u7),
+            0.125 * (-u0 + u1 - u2 + u3 + u4 - u5 + u6 - u7))
 
 
 @nb.njit(cache=True, inline="always")
-def deriv(w, base, a, xi, eta, zeta):
-    """∂u/∂ξ_a (a = 0: ξ, 1: η, 2: ζ) of the 3-component field with coefficients at ``base``."""
+def at(A, r, j):
+    """Row r of hex j of a block table (module docstring); an unsigned index: no wraparound
+    test, so that the loop's addresses stay affine for the vectorizer."""
+    return A[np.uint64(r * BLOCK + j)]
+
+
+@nb.njit(cache=True, inline="always")
+def put(A, r, j, value):
+    A[np.uint64(r * BLOCK + j)] = value
+
+
+@nb.njit(cache=True, inline="always")
+def comp(X, h, r, back, rv):
+    """The coefficients of component rows r … r + 7 of hex h of X, less back × rows rv …"""
+    return coef(at(X, r, h) - back * at(X, rv, h), at(X, r + 1, h) - back * at(X, rv + 1, h),
+                at(X, r + 2, h) - back * at(X, rv + 2, h),
+                at(X, r + 3, h) - back * at(X, rv + 3, h),
+                at(X, r + 4, h) - back * at(X, rv + 4, h),
+                at(X, r + 5, h) - back * at(X, rv + 5, h),
+                at(X, r + 6, h) - back * at(X, rv + 6, h),
+                at(X, r + 7, h) - back * at(X, rv + 7, h))
+
+
+@nb.njit(cache=True, inline="always")
+def plain(X, h, r):
+    return coef(at(X, r, h), at(X, r + 1, h), at(X, r + 2, h), at(X, r + 3, h), at(X, r + 4, h),
+                at(X, r + 5, h), at(X, r + 6, h), at(X, r + 7, h))
+
+
+@nb.njit(cache=True, inline="always")
+def fields(X, h, back):
+    """The fields of hex h: x − back·v, v and x (columns h of the gathered table X)."""
+    M = (comp(X, h, 0, back, 24), comp(X, h, 8, back, 32), comp(X, h, 16, back, 40))
+    V = (plain(X, h, 24), plain(X, h, 32), plain(X, h, 40))
+    N = (plain(X, h, 0), plain(X, h, 8), plain(X, h, 16))
+    return M, V, N
+
+
+@nb.njit(cache=True, inline="always")
+def d_xi(F, eta, zeta):
+    """∂u/∂ξ = c1 + c4 η + c6 ζ + c7 ηζ of the field F."""
+    cx, cy, cz = F
+    fs = eta * zeta
+    return (cx[0] + eta * cx[3] + zeta * cx[5] + fs * cx[6],
+            cy[0] + eta * cy[3] + zeta * cy[5] + fs * cy[6],
+            cz[0] + eta * cz[3] + zeta * cz[5] + fs * cz[6])
+
+
+@nb.njit(cache=True, inline="always")
+def d_eta(F, xi, zeta):
+    """∂u/∂η = c2 + c4 ξ + c5 ζ + c7 ξζ."""
+    cx, cy, cz = F
+    fs = xi * zeta
+    return (cx[1] + xi * cx[3] + zeta * cx[4] + fs * cx[6],
+            cy[1] + xi * cy[3] + zeta * cy[4] + fs * cy[6],
+            cz[1] + xi * cz[3] + zeta * cz[4] + fs * cz[6])
+
+
+@nb.njit(cache=True, inline="always")
+def d_zeta(F, xi, eta):
+    """∂u/∂ζ = c3 + c5 η + c6 ξ + c7 ξη."""
+    cx, cy, cz = F
+    fs = xi * eta
+    return (cx[2] + eta * cx[4] + xi * cx[5] + fs * cx[6],
+            cy[2] + eta * cy[4] + xi * cy[5] + fs * cy[6],
+            cz[2] + eta * cz[4] + xi * cz[5] + fs * cz[6])
+
+
+@nb.njit(cache=True, inline="always")
+def jac(F, xi, eta, zeta):
+    """The Jacobian's columns g_ξ, g_η, g_ζ of the configuration F at (ξ, η, ζ)."""
+    return d_xi(F, eta, zeta), d_eta(F, xi, zeta), d_zeta(F, xi, eta)
+
+
+@nb.njit(cache=True, inline="always")
+def add_xi(c, fq, fr, fs, t):
+    """c + the power term t ∂v/∂ξ's shares (slots c1, c4, c6, c7)."""
+    return (c[0] + t, c[1], c[2], c[3] + fq * t, c[4], c[5] + fr * t, c[6] + fs * t)
+
+
+@nb.njit(cache=True, inline="always")
+def add_eta(c, fq, fr, fs, t):
+    return (c[0], c[1] + t, c[2], c[3] + fq * t, c[4] + fr * t, c[5], c[6] + fs * t)
+
+
+@nb.njit(cache=True, inline="always")
+def add_zeta(c, fq, fr, fs, t):
+    return (c[0], c[1], c[2] + t, c[3], c[4] + fq * t, c[5] + fr * t, c[6] + fs * t)
+
+
+@nb.njit(cache=True, inline="always")
+def power(P, a, xi, eta, zeta, t):
+    """P (the G_k of x, y, z) + the power term T · ∂v/∂ξ_a at (ξ, η, ζ), T = t (a literal)."""
+    px, py, pz = P
     if a == 0:
-        p, q, r, s = base + 0, base + 9, base + 15, base + 18
-        fq, fr, fs = eta, zeta, eta * zeta
-    elif a == 1:
-        p, q, r, s = base + 3, base + 9, base + 12, base + 18
-        fq, fr, fs = xi, zeta, xi * zeta
-    else:
-        p, q, r, s = base + 6, base + 12, base + 15, base + 18
-        fq, fr, fs = eta, xi, xi * eta
-    return (w[p] + fq * w[q] + fr * w[r] + fs * w[s],
-            w[p + 1] + fq * w[q + 1] + fr * w[r + 1] + fs * w[s + 1],
-            w[p + 2] + fq * w[q + 2] + fr * w[r + 2] + fs * w[s + 2])
+        fs = eta * zeta
+        return (add_xi(px, eta, zeta, fs, t[0]), add_xi(py, eta, zeta, fs, t[1]),
+                add_xi(pz, eta, zeta, fs, t[2]))
+    if a == 1:
+        fs = xi * zeta
+        return (add_eta(px, xi, zeta, fs, t[0]), add_eta(py, xi, zeta, fs, t[1]),
+                add_eta(pz, xi, zeta, fs, t[2]))
+    fs = xi * eta
+    return (add_zeta(px, eta, xi, fs, t[0]), add_zeta(py, eta, xi, fs, t[1]),
+            add_zeta(pz, eta, xi, fs, t[2]))
 
 
 @nb.njit(cache=True, inline="always")
-def add_power(w, a, xi, eta, zeta, t0, t1, t2):
-    """G += the power term T · ∂v/∂ξ_a at (ξ, η, ζ) (T = (t0, t1, t2))."""
-    b = CG
-    if a == 0:
-        p, q, r, s = b + 0, b + 9, b + 15, b + 18
-        fq, fr, fs = eta, zeta, eta * zeta
-    elif a == 1:
-        p, q, r, s = b + 3, b + 9, b + 12, b + 18
-        fq, fr, fs = xi, zeta, xi * zeta
-    else:
-        p, q, r, s = b + 6, b + 12, b + 15, b + 18
-        fq, fr, fs = eta, xi, xi * eta
-    w[p] += t0
-    w[p + 1] += t1
-    w[p + 2] += t2
-    w[q] += fq * t0
-    w[q + 1] += fq * t1
-    w[q + 2] += fq * t2
-    w[r] += fr * t0
-    w[r + 1] += fr * t1
-    w[r + 2] += fr * t2
-    w[s] += fs * t0
-    w[s + 1] += fs * t1
-    w[s + 2] += fs * t2
+def scale(a, v):
+    return (a * v[0], a * v[1], a * v[2])
 
 
 @nb.njit(cache=True, inline="always")
@@ -151,21 +235,11 @@ def inverse(g0, g1, g2):
             (c2[0] * inv, c2[1] * inv, c2[2] * inv))
 
 
-@nb.njit(cache=True, inline="always")
-def jac(w, base, xi, eta, zeta):
-    """The Jacobian's columns g_ξ, g_η, g_ζ at (ξ, η, ζ) of the configuration at ``base``."""
-    return (deriv(w, base, 0, xi, eta, zeta), deriv(w, base, 1, xi, eta, zeta),
-            deriv(w, base, 2, xi, eta, zeta))
-
-
-@nb.njit(cache=True, inline="always")
-def cov(w, a, b, xi, eta, zeta):
-    """d_ab = ½(v_a·g_b + v_b·g_a) on the mid-step configuration at (ξ, η, ζ)."""
-    ga = deriv(w, CM, a, xi, eta, zeta)
-    gb = deriv(w, CM, b, xi, eta, zeta)
-    va = deriv(w, CV, a, xi, eta, zeta)
-    vb = deriv(w, CV, b, xi, eta, zeta)
-    return 0.5 * (dot(va, gb) + dot(vb, ga))
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def inverse_at(F, xi, eta, zeta):
+    """:func:`inverse` of the Jacobian of F at (ξ, η, ζ)."""
+    g0, g1, g2 = jac(F, xi, eta, zeta)
+    return inverse(g0, g1, g2)
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
@@ -201,7 +275,7 @@ def to_contravariant(r0, r1, r2, s11, s22, s33, s23, s13, s12):
     return dot(r0, t0), dot(r1, t1), dot(r2, t2), dot(r1, t2), dot(r0, t2), dot(r0, t1)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, inline="always", error_model="numpy")
 def rotation(dt, L):
     """R = (I − A)^{−1}(I + A), A = ½ dt W, W = skw L (Hughes–Winget): I + 2(A + A²)/(1 + |w|²),
     w A's axial vector. L row-major (9,)."""
@@ -250,14 +324,28 @@ def energy_density3(s, o, E_, nu):
     return w + 2.0 * (1.0 + nu) * (s[o, 3] ** 2 + s[o, 4] ** 2 + s[o, 5] ** 2) / E_
 
 
-@nb.njit(cache=True, error_model="numpy")
-def centre_gradient(w):
+@nb.njit(cache=True, inline="always")
+def cov(M, V, a, b, xi, eta, zeta):
+    """d_ab = ½(v_a·g_b + v_b·g_a) on the mid-step configuration M at (ξ, η, ζ) (a < b)."""
+    if a == 0 and b == 1:
+        ga, gb = d_xi(M, eta, zeta), d_eta(M, xi, zeta)
+        va, vb = d_xi(V, eta, zeta), d_eta(V, xi, zeta)
+    elif a == 0:
+        ga, gb = d_xi(M, eta, zeta), d_zeta(M, xi, eta)
+        va, vb = d_xi(V, eta, zeta), d_zeta(V, xi, eta)
+    else:
+        ga, gb = d_eta(M, xi, zeta), d_zeta(M, xi, eta)
+        va, vb = d_eta(V, xi, zeta), d_zeta(V, xi, eta)
+    return 0.5 * (dot(va, gb) + dot(vb, ga))
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def centre_gradient(M, V):
     """L = ∂v/∂x at the centre of the mid-step configuration (row-major 9-tuple), its det J."""
-    det, r0, r1, r2 = inverse(deriv(w, CM, 0, 0.0, 0.0, 0.0), deriv(w, CM, 1, 0.0, 0.0, 0.0),
-                              deriv(w, CM, 2, 0.0, 0.0, 0.0))
-    v0 = deriv(w, CV, 0, 0.0, 0.0, 0.0)
-    v1 = deriv(w, CV, 1, 0.0, 0.0, 0.0)
-    v2 = deriv(w, CV, 2, 0.0, 0.0, 0.0)
+    det, r0, r1, r2 = inverse_at(M, 0.0, 0.0, 0.0)
+    v0 = d_xi(V, 0.0, 0.0)
+    v1 = d_eta(V, 0.0, 0.0)
+    v2 = d_zeta(V, 0.0, 0.0)
     # L_ij = Σ_a (v_a)_i r_a,j
     L = (v0[0] * r0[0] + v1[0] * r1[0] + v2[0] * r2[0], v0[0] * r0[1] + v1[0] * r1[1] + v2[0] * r2[1],
          v0[0] * r0[2] + v1[0] * r1[2] + v2[0] * r2[2], v0[1] * r0[0] + v1[1] * r1[0] + v2[1] * r2[0],
@@ -267,220 +355,258 @@ def centre_gradient(w):
     return L, det
 
 
-@nb.njit(cache=True, inline="always")
-def gauss(g):
-    return ((G if XI_N[g] > 0 else -G), (G if ETA_N[g] > 0 else -G),
-            (G if ZETA_N[g] > 0 else -G))
-
-
-@nb.njit(cache=True, error_model="numpy")
-def hex_trial(w, sig, T, h, dt, lam, mu, vol):
-    """The eight trial stresses of hex h (σ^n in sig rows 8h …, trial into T, mid-step volumes
-    ½(det J^{n+½} + det J^{n+1}) into vol); False if a Jacobian is not positive."""
-    L, detc = centre_gradient(w)
-    ok = detc > 0.0
-    dil3m = line_dilatation(w, -G) / 3.0
-    dil3p = line_dilatation(w, G) / 3.0
-    R = rotation(dt, L)
-    # the shears at their sampling points (module docstring): index 0 at −G, 1 at +G
-    d12m = cov(w, 0, 1, 0.0, 0.0, -G)
-    d12p = cov(w, 0, 1, 0.0, 0.0, G)
-    d02m = cov(w, 0, 2, 0.0, -G, 0.0)
-    d02p = cov(w, 0, 2, 0.0, G, 0.0)
-    d12s_m = cov(w, 1, 2, -G, 0.0, 0.0)
-    d12s_p = cov(w, 1, 2, G, 0.0, 0.0)
-    for g in range(8):
-        xi, eta, zeta = gauss(g)
-        g0, g1, g2 = jac(w, CM, xi, eta, zeta)
-        v0 = deriv(w, CV, 0, xi, eta, zeta)
-        v1 = deriv(w, CV, 1, xi, eta, zeta)
-        v2 = deriv(w, CV, 2, xi, eta, zeta)
-        detm, r0, r1, r2 = inverse(g0, g1, g2)
-        dxe = d12p if zeta > 0 else d12m  # d_ξη at (0, 0, ζ_g)
-        dxz = d02p if eta > 0 else d02m  # d_ξζ at (0, η_g, 0)
-        dez = d12s_p if xi > 0 else d12s_m  # d_ηζ at (ξ_g, 0, 0)
-        D11, D22, D33, D23, D13, D12 = to_cartesian(r0, r1, r2, dot(v0, g0), dot(v1, g1),
-                                                    dot(v2, g2), dez, dxz, dxe)
-        tr3 = (D11 + D22 + D33) / 3.0
-        dil3 = dil3p if zeta > 0 else dil3m
-        e11 = (D11 - tr3 + dil3) * dt
-        e22 = (D22 - tr3 + dil3) * dt
-        e33 = (D33 - tr3 + dil3) * dt
-        o = 8 * h + g
-        s11, s22, s33, s23, s13, s12 = rotate(R, sig[o, 0], sig[o, 1], sig[o, 2], sig[o, 3],
-                                              sig[o, 4], sig[o, 5])
-        ltr = lam * (e11 + e22 + e33)
-        T[o, 0] = s11 + ltr + 2.0 * mu * e11
-        T[o, 1] = s22 + ltr + 2.0 * mu * e22
-        T[o, 2] = s33 + ltr + 2.0 * mu * e33
-        T[o, 3] = s23 + 2.0 * mu * D23 * dt
-        T[o, 4] = s13 + 2.0 * mu * D13 * dt
-        T[o, 5] = s12 + 2.0 * mu * D12 * dt
-        detn = inverse(deriv(w, CN, 0, xi, eta, zeta), deriv(w, CN, 1, xi, eta, zeta),
-                       deriv(w, CN, 2, xi, eta, zeta))[0]
-        vol[o] = 0.5 * (detm + detn)
-        ok = ok and detm > 0.0 and detn > 0.0
-    enhance_thickness_strain(w, T, h, vol, lam, mu)
-    return ok
-
-
-@nb.njit(cache=True, error_model="numpy")
-def enhance_thickness_strain(w, T, h, vol, lam, mu):
-    """The enhanced thickness strain (module docstring): Δε += Δα ζ n⊗n at every point, n the
-    unit thickness direction g_ζ/|g_ζ| at the centre, Δα such that Σ_g ζ_g V_g σ_nn,g = 0 with
-    the elastic stiffness (an explicit EAS: the residual a plastic return leaves is taken up in
-    the next step)."""
-    n0, n1, n2 = deriv(w, CM, 2, 0.0, 0.0, 0.0)
-    nn = 1.0 / math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
-    n0 *= nn
-    n1 *= nn
-    n2 *= nn
-    s1 = 0.0
-    s2 = 0.0
-    for g in range(8):
-        z = G if ZETA_N[g] > 0 else -G
-        o = 8 * h + g
-        snn = (n0 * n0 * T[o, 0] + n1 * n1 * T[o, 1] + n2 * n2 * T[o, 2]
-               + 2.0 * (n1 * n2 * T[o, 3] + n0 * n2 * T[o, 4] + n0 * n1 * T[o, 5]))
-        s1 += z * vol[o] * snn
-        s2 += z * z * vol[o]
-    da = -s1 / (s2 * (lam + 2.0 * mu))
-    for g in range(8):
-        a = da * (G if ZETA_N[g] > 0 else -G)
-        o = 8 * h + g
-        la = lam * a
-        ma = 2.0 * mu * a
-        T[o, 0] += la + ma * n0 * n0
-        T[o, 1] += la + ma * n1 * n1
-        T[o, 2] += la + ma * n2 * n2
-        T[o, 3] += ma * n1 * n2
-        T[o, 4] += ma * n0 * n2
-        T[o, 5] += ma * n0 * n1
-
-
-@nb.njit(cache=True, error_model="numpy")
-def hex_forces(w, T, h, FH):
-    """FH[h] = the nodal forces (f_x, f_y, f_z of nodes 0 … 7) of the stresses T rows 8h … on
-    x^{n+1} (the power of the module docstring)."""
-    for i in range(21):
-        w[CG + i] = 0.0
-    s12m = 0.0
-    s12p = 0.0
-    s02m = 0.0
-    s02p = 0.0
-    s12sm = 0.0
-    s12sp = 0.0
-    pm = 0.0
-    pp = 0.0
-    for g in range(8):
-        xi, eta, zeta = gauss(g)
-        g0, g1, g2 = jac(w, CN, xi, eta, zeta)
-        det, r0, r1, r2 = inverse(g0, g1, g2)
-        o = 8 * h + g
-        p = (T[o, 0] + T[o, 1] + T[o, 2]) / 3.0
-        S00, S11, S22, S12, S02, S01 = to_contravariant(r0, r1, r2, T[o, 0] - p, T[o, 1] - p,
-                                                        T[o, 2] - p, T[o, 3], T[o, 4], T[o, 5])
-        if zeta > 0:
-            pp += p * det
-        else:
-            pm += p * det
-        # the normal terms at the point: S^{aa} det g_a · v_a
-        add_power(w, 0, xi, eta, zeta, S00 * det * g0[0], S00 * det * g0[1], S00 * det * g0[2])
-        add_power(w, 1, xi, eta, zeta, S11 * det * g1[0], S11 * det * g1[1], S11 * det * g1[2])
-        add_power(w, 2, xi, eta, zeta, S22 * det * g2[0], S22 * det * g2[1], S22 * det * g2[2])
-        if zeta > 0:
-            s12p += S01 * det
-        else:
-            s12m += S01 * det
-        if eta > 0:
-            s02p += S02 * det
-        else:
-            s02m += S02 * det
-        if xi > 0:
-            s12sp += S12 * det
-        else:
-            s12sm += S12 * det
-    # the shears at their sampling points: S^{ab} (v_a·g_b + v_b·g_a)
-    shear_power(w, 0, 1, 0.0, 0.0, -G, s12m)
-    shear_power(w, 0, 1, 0.0, 0.0, G, s12p)
-    shear_power(w, 0, 2, 0.0, -G, 0.0, s02m)
-    shear_power(w, 0, 2, 0.0, G, 0.0, s02p)
-    shear_power(w, 1, 2, -G, 0.0, 0.0, s12sm)
-    shear_power(w, 1, 2, G, 0.0, 0.0, s12sp)
-    # the pressure on the thickness line's dilatation: Σ_g p_g V_g tr D(0, 0, ζ_g)
-    pressure_power(w, -G, pm)
-    pressure_power(w, G, pp)
-    # f_I = ⅛ Σ_k h_k(I) G_k
-    for i in range(8):
-        for d in range(3):
-            f = (XI_N[i] * w[CG + d] + ETA_N[i] * w[CG + 3 + d] + ZETA_N[i] * w[CG + 6 + d]
-                 + XI_N[i] * ETA_N[i] * w[CG + 9 + d] + ETA_N[i] * ZETA_N[i] * w[CG + 12 + d]
-                 + XI_N[i] * ZETA_N[i] * w[CG + 15 + d]
-                 + XI_N[i] * ETA_N[i] * ZETA_N[i] * w[CG + 18 + d])
-            FH[h, 3 * i + d] = 0.125 * f
-
-
-@nb.njit(cache=True, error_model="numpy")
-def line_dilatation(w, zeta):
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def line_dilatation(M, V, zeta):
     """tr D = Σ_a g^a · v_a at (0, 0, ζ) of the mid-step configuration."""
-    det, r0, r1, r2 = inverse(deriv(w, CM, 0, 0.0, 0.0, zeta), deriv(w, CM, 1, 0.0, 0.0, zeta),
-                              deriv(w, CM, 2, 0.0, 0.0, zeta))
-    return (dot(r0, deriv(w, CV, 0, 0.0, 0.0, zeta)) + dot(r1, deriv(w, CV, 1, 0.0, 0.0, zeta))
-            + dot(r2, deriv(w, CV, 2, 0.0, 0.0, zeta)))
+    det, r0, r1, r2 = inverse_at(M, 0.0, 0.0, zeta)
+    return (dot(r0, d_xi(V, 0.0, zeta)) + dot(r1, d_eta(V, 0.0, zeta))
+            + dot(r2, d_zeta(V, 0.0, 0.0)))
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def trial_point(M, V, N, X, h, g, R, lam, mu, dt, xi, eta, zeta, dxe, dxz, dez, dil3):
+    """Gauss point g (ξ, η, ζ)'s trial stress (rotated σ^n, block rows S_ROW + 6g …, plus the elastic predictor
+    with D̄ dt) before the enhanced strain, its mid-step volume ½(det J^{n+½} + det J^{n+1})
+    and whether both are positive. dxe, dxz, dez: its shears d_ξη, d_ξζ, d_ηζ at their sampling
+    points; dil3: ⅓ the line's dilatation."""
+    g0, g1, g2 = jac(M, xi, eta, zeta)
+    v0 = d_xi(V, eta, zeta)
+    v1 = d_eta(V, xi, zeta)
+    v2 = d_zeta(V, xi, eta)
+    detm, r0, r1, r2 = inverse(g0, g1, g2)
+    D11, D22, D33, D23, D13, D12 = to_cartesian(r0, r1, r2, dot(v0, g0), dot(v1, g1),
+                                                dot(v2, g2), dez, dxz, dxe)
+    tr3 = (D11 + D22 + D33) / 3.0
+    e11 = (D11 - tr3 + dil3) * dt
+    e22 = (D22 - tr3 + dil3) * dt
+    e33 = (D33 - tr3 + dil3) * dt
+    r = S_ROW + 6 * g
+    s11, s22, s33, s23, s13, s12 = rotate(R, at(X, r, h), at(X, r + 1, h), at(X, r + 2, h),
+                                          at(X, r + 3, h), at(X, r + 4, h), at(X, r + 5, h))
+    ltr = lam * (e11 + e22 + e33)
+    t = (s11 + ltr + 2.0 * mu * e11, s22 + ltr + 2.0 * mu * e22, s33 + ltr + 2.0 * mu * e33,
+         s23 + 2.0 * mu * D23 * dt, s13 + 2.0 * mu * D13 * dt, s12 + 2.0 * mu * D12 * dt)
+    detn = inverse_at(N, xi, eta, zeta)[0]
+    return t, 0.5 * (detm + detn), (detm > 0.0) & (detn > 0.0)
+
+
+@nb.njit(cache=True, inline="always")
+def snn(t, n0, n1, n2):
+    return (n0 * n0 * t[0] + n1 * n1 * t[1] + n2 * n2 * t[2]
+            + 2.0 * (n1 * n2 * t[3] + n0 * n2 * t[4] + n0 * n1 * t[5]))
+
+
+@nb.njit(cache=True, inline="always")
+def store_enhanced(T, h, g, t, vol, a, e):
+    """Point g's trial stress t plus the enhanced strain a n⊗n (e = (λ, μ, n)) into T, its volume into VOL."""
+    lam, mu, n0, n1, n2 = e
+    la = lam * a
+    ma = 2.0 * mu * a
+    r = 6 * g
+    put(T, r, h, t[0] + (la + ma * n0 * n0))
+    put(T, r + 1, h, t[1] + (la + ma * n1 * n1))
+    put(T, r + 2, h, t[2] + (la + ma * n2 * n2))
+    put(T, r + 3, h, t[3] + ma * n1 * n2)
+    put(T, r + 4, h, t[4] + ma * n0 * n2)
+    put(T, r + 5, h, t[5] + ma * n0 * n1)
+    put(T, VOL_ROW + g, h, vol)
 
 
 @nb.njit(cache=True, error_model="numpy")
-def pressure_power(w, zeta, P):
-    """G += P tr D(0, 0, ζ) on x^{n+1}: P g^a · v_a for a = ξ, η, ζ."""
-    det, c0, c1, c2 = inverse(deriv(w, CN, 0, 0.0, 0.0, zeta), deriv(w, CN, 1, 0.0, 0.0, zeta),
-                              deriv(w, CN, 2, 0.0, 0.0, zeta))
-    add_power(w, 0, 0.0, 0.0, zeta, P * c0[0], P * c0[1], P * c0[2])
-    add_power(w, 1, 0.0, 0.0, zeta, P * c1[0], P * c1[1], P * c1[2])
-    add_power(w, 2, 0.0, 0.0, zeta, P * c2[0], P * c2[1], P * c2[2])
+def trial_block(X, T, OK, dt, n):
+    """The first n hexes of a block: the eight trial stresses (σ^n from the gathered X) with
+    the enhanced thickness strain and the mid-step volumes into T, whether every Jacobian is
+    positive into OK. The enhanced strain (module docstring): Δε += Δα ζ n⊗n at
+    every point, n the unit thickness direction g_ζ/|g_ζ| at the centre, Δα such that
+    Σ_g ζ_g V_g σ_nn,g = 0 with the elastic stiffness (an explicit EAS: the residual a plastic
+    return leaves is taken up in the next step)."""
+    for h in range(n):
+        M, V, N = fields(X, h, 0.5 * dt)
+        lam = at(X, LAM_ROW, h)
+        mu = at(X, LAM_ROW + 1, h)
+        L, detc = centre_gradient(M, V)
+        dil3m = line_dilatation(M, V, -G) / 3.0
+        dil3p = line_dilatation(M, V, G) / 3.0
+        R = rotation(dt, L)
+        # the shears at their sampling points: m at −G, p at +G
+        d01m = cov(M, V, 0, 1, 0.0, 0.0, -G)
+        d01p = cov(M, V, 0, 1, 0.0, 0.0, G)
+        d02m = cov(M, V, 0, 2, 0.0, -G, 0.0)
+        d02p = cov(M, V, 0, 2, 0.0, G, 0.0)
+        d12m = cov(M, V, 1, 2, -G, 0.0, 0.0)
+        d12p = cov(M, V, 1, 2, G, 0.0, 0.0)
+        t0, w0, k0 = trial_point(M, V, N, X, h, 0, R, lam, mu, dt, -G, -G, -G, d01m, d02m, d12m, dil3m)
+        t1, w1, k1 = trial_point(M, V, N, X, h, 1, R, lam, mu, dt, G, -G, -G, d01m, d02m, d12p, dil3m)
+        t2, w2, k2 = trial_point(M, V, N, X, h, 2, R, lam, mu, dt, G, G, -G, d01m, d02p, d12p, dil3m)
+        t3, w3, k3 = trial_point(M, V, N, X, h, 3, R, lam, mu, dt, -G, G, -G, d01m, d02p, d12m, dil3m)
+        t4, w4, k4 = trial_point(M, V, N, X, h, 4, R, lam, mu, dt, -G, -G, G, d01p, d02m, d12m, dil3p)
+        t5, w5, k5 = trial_point(M, V, N, X, h, 5, R, lam, mu, dt, G, -G, G, d01p, d02m, d12p, dil3p)
+        t6, w6, k6 = trial_point(M, V, N, X, h, 6, R, lam, mu, dt, G, G, G, d01p, d02p, d12p, dil3p)
+        t7, w7, k7 = trial_point(M, V, N, X, h, 7, R, lam, mu, dt, -G, G, G, d01p, d02p, d12m, dil3p)
+        OK[np.uint64(h)] = (detc > 0.0) & k0 & k1 & k2 & k3 & k4 & k5 & k6 & k7
+        # the enhanced thickness strain
+        n0, n1, n2 = d_zeta(M, 0.0, 0.0)
+        nn = 1.0 / math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
+        n0 *= nn
+        n1 *= nn
+        n2 *= nn
+        zz = -G * -G
+        s1 = 0.0 + -G * w0 * snn(t0, n0, n1, n2)
+        s1 += -G * w1 * snn(t1, n0, n1, n2)
+        s1 += -G * w2 * snn(t2, n0, n1, n2)
+        s1 += -G * w3 * snn(t3, n0, n1, n2)
+        s1 += G * w4 * snn(t4, n0, n1, n2)
+        s1 += G * w5 * snn(t5, n0, n1, n2)
+        s1 += G * w6 * snn(t6, n0, n1, n2)
+        s1 += G * w7 * snn(t7, n0, n1, n2)
+        s2 = 0.0 + zz * w0 + zz * w1 + zz * w2 + zz * w3 + G * G * w4 + G * G * w5
+        s2 += G * G * w6 + G * G * w7
+        da = -s1 / (s2 * (lam + 2.0 * mu))
+        e = (lam, mu, n0, n1, n2)
+        store_enhanced(T, h, 0, t0, w0, da * -G, e)
+        store_enhanced(T, h, 1, t1, w1, da * -G, e)
+        store_enhanced(T, h, 2, t2, w2, da * -G, e)
+        store_enhanced(T, h, 3, t3, w3, da * -G, e)
+        store_enhanced(T, h, 4, t4, w4, da * G, e)
+        store_enhanced(T, h, 5, t5, w5, da * G, e)
+        store_enhanced(T, h, 6, t6, w6, da * G, e)
+        store_enhanced(T, h, 7, t7, w7, da * G, e)
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def force_point(P, N, T, h, g, xi, eta, zeta):
+    """Point g's normal power terms S^{aa} det g_a · v_a added to P; its p det and its
+    S^{ξη} det, S^{ξζ} det, S^{ηζ} det (for the lines and the shears)."""
+    g0, g1, g2 = jac(N, xi, eta, zeta)
+    det, r0, r1, r2 = inverse(g0, g1, g2)
+    r = 6 * g
+    t0, t1, t2 = at(T, r, h), at(T, r + 1, h), at(T, r + 2, h)
+    p = (t0 + t1 + t2) / 3.0
+    S00, S11, S22, S12, S02, S01 = to_contravariant(r0, r1, r2, t0 - p, t1 - p, t2 - p,
+                                                    at(T, r + 3, h), at(T, r + 4, h), at(T, r + 5, h))
+    P = power(P, 0, xi, eta, zeta, scale(S00 * det, g0))
+    P = power(P, 1, xi, eta, zeta, scale(S11 * det, g1))
+    P = power(P, 2, xi, eta, zeta, scale(S22 * det, g2))
+    return P, p * det, S01 * det, S02 * det, S12 * det
+
+
+@nb.njit(cache=True, inline="always")
+def shear_power(P, N, a, b, xi, eta, zeta, S):
+    """P + S (v_a·g_b + v_b·g_a) at (ξ, η, ζ) on x^{n+1} (a < b, literals)."""
+    if a == 0 and b == 1:
+        ga, gb = d_xi(N, eta, zeta), d_eta(N, xi, zeta)
+    elif a == 0:
+        ga, gb = d_xi(N, eta, zeta), d_zeta(N, xi, eta)
+    else:
+        ga, gb = d_eta(N, xi, zeta), d_zeta(N, xi, eta)
+    P = power(P, a, xi, eta, zeta, scale(S, gb))
+    return power(P, b, xi, eta, zeta, scale(S, ga))
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def pressure_power(P, N, zeta, Q):
+    """P + Q tr D(0, 0, ζ) on x^{n+1}: Q g^a · v_a for a = ξ, η, ζ."""
+    det, c0, c1, c2 = inverse_at(N, 0.0, 0.0, zeta)
+    P = power(P, 0, 0.0, 0.0, zeta, scale(Q, c0))
+    P = power(P, 1, 0.0, 0.0, zeta, scale(Q, c1))
+    return power(P, 2, 0.0, 0.0, zeta, scale(Q, c2))
+
+
+@nb.njit(cache=True, inline="always")
+def node_force(c, sx, sy, sz):
+    """⅛ Σ_k h_k(I) G_k of one component, node signs (sx, sy, sz)."""
+    return 0.125 * (sx * c[0] + sy * c[1] + sz * c[2] + sx * sy * c[3] + sy * sz * c[4]
+                    + sx * sz * c[5] + sx * sy * sz * c[6])
+
+
+@nb.njit(cache=True, inline="always")
+def store_node(FH, h, i, P, sx, sy, sz):
+    put(FH, 3 * i, h, node_force(P[0], sx, sy, sz))
+    put(FH, 3 * i + 1, h, node_force(P[1], sx, sy, sz))
+    put(FH, 3 * i + 2, h, node_force(P[2], sx, sy, sz))
+
+
+@nb.njit(cache=True, error_model="numpy")
+def forces_block(X, T, FH, n):
+    """The first n hexes of a block: the nodal forces of the stresses T on x^{n+1} (the power
+    of the module docstring) into FH: f_x, f_y, f_z of local node i in rows 3i …"""
+    z = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    for h in range(n):
+        N = (plain(X, h, 0), plain(X, h, 8), plain(X, h, 16))
+        P = (z, z, z)
+        P, q0, a0, b0, c0 = force_point(P, N, T, h, 0, -G, -G, -G)
+        P, q1, a1, b1, c1 = force_point(P, N, T, h, 1, G, -G, -G)
+        P, q2, a2, b2, c2 = force_point(P, N, T, h, 2, G, G, -G)
+        P, q3, a3, b3, c3 = force_point(P, N, T, h, 3, -G, G, -G)
+        P, q4, a4, b4, c4 = force_point(P, N, T, h, 4, -G, -G, G)
+        P, q5, a5, b5, c5 = force_point(P, N, T, h, 5, G, -G, G)
+        P, q6, a6, b6, c6 = force_point(P, N, T, h, 6, G, G, G)
+        P, q7, a7, b7, c7 = force_point(P, N, T, h, 7, -G, G, G)
+        # the shears at their sampling points: S^{ab} (v_a·g_b + v_b·g_a)
+        P = shear_power(P, N, 0, 1, 0.0, 0.0, -G, 0.0 + a0 + a1 + a2 + a3)
+        P = shear_power(P, N, 0, 1, 0.0, 0.0, G, 0.0 + a4 + a5 + a6 + a7)
+        P = shear_power(P, N, 0, 2, 0.0, -G, 0.0, 0.0 + b0 + b1 + b4 + b5)
+        P = shear_power(P, N, 0, 2, 0.0, G, 0.0, 0.0 + b2 + b3 + b6 + b7)
+        P = shear_power(P, N, 1, 2, -G, 0.0, 0.0, 0.0 + c0 + c3 + c4 + c7)
+        P = shear_power(P, N, 1, 2, G, 0.0, 0.0, 0.0 + c1 + c2 + c5 + c6)
+        # the pressure on the thickness line's dilatation: Σ_g p_g V_g tr D(0, 0, ζ_g)
+        P = pressure_power(P, N, -G, 0.0 + q0 + q1 + q2 + q3)
+        P = pressure_power(P, N, G, 0.0 + q4 + q5 + q6 + q7)
+        store_node(FH, h, 0, P, -1.0, -1.0, -1.0)
+        store_node(FH, h, 1, P, 1.0, -1.0, -1.0)
+        store_node(FH, h, 2, P, 1.0, 1.0, -1.0)
+        store_node(FH, h, 3, P, -1.0, 1.0, -1.0)
+        store_node(FH, h, 4, P, -1.0, -1.0, 1.0)
+        store_node(FH, h, 5, P, 1.0, -1.0, 1.0)
+        store_node(FH, h, 6, P, 1.0, 1.0, 1.0)
+        store_node(FH, h, 7, P, -1.0, 1.0, 1.0)
 
 
 @nb.njit(cache=True)
-def shear_power(w, a, b, xi, eta, zeta, S):
-    """G += S (v_a·g_b + v_b·g_a) at (ξ, η, ζ) on x^{n+1}."""
-    ga = deriv(w, CN, a, xi, eta, zeta)
-    gb = deriv(w, CN, b, xi, eta, zeta)
-    add_power(w, a, xi, eta, zeta, S * gb[0], S * gb[1], S * gb[2])
-    add_power(w, b, xi, eta, zeta, S * ga[0], S * ga[1], S * ga[2])
+def gather_block(x, v, sig, hexes, mat, mcon, X, h0, n):
+    """Block table X of hexes h0 … h0 + n − 1: their nodes' x and v, σ^n, λ and μ."""
+    for j in range(n):
+        h = h0 + j
+        for i in range(8):
+            nd = hexes[h, i]
+            for d in range(3):
+                X[(8 * d + i) * BLOCK + j] = x[nd, d]
+                X[(24 + 8 * d + i) * BLOCK + j] = v[nd, d]
+        for g in range(8):
+            for c in range(N_SIG):
+                X[(S_ROW + 6 * g + c) * BLOCK + j] = sig[8 * h + g, c]
+        k = mat[h]
+        X[LAM_ROW * BLOCK + j] = mcon[k, K_LAM]
+        X[(LAM_ROW + 1) * BLOCK + j] = mcon[k, K_MU]
 
 
 @nb.njit(cache=True, error_model="numpy")
-def one_hex(x, v, hexes, mat, mtab, mcon, law, sig, hist, scr, dt, last, h):
-    """Hex h's step (:func:`hex_elements`); writes only its own rows of sig, hist and scr
-    (a separate, not inlined function: numba's parallel analysis stays out of its tuples)."""
-    w = scr.W[h]
-    k = mat[h]
-    if last:
-        for d in range(3):
-            coefficients(w, CN, x, hexes, h, d, dt, v)  # x^n
+def elastic_energy_block(X, sig, mat, mtab, EE, dt, h0, n):
+    """EE[h] = ½ Σ_g V_g σ^n:C^{−1}:σ^n on x^n = x^{n+1} − dt v, hexes h0 … h0 + n − 1."""
+    for j in range(n):
+        h = h0 + j
+        N = fields(X, j, dt)[0]
+        k = mat[h]
         ee = 0.0
         for g in range(8):
-            xi, eta, zeta = gauss(g)
-            det = inverse(deriv(w, CN, 0, xi, eta, zeta), deriv(w, CN, 1, xi, eta, zeta),
-                          deriv(w, CN, 2, xi, eta, zeta))[0]
+            det = inverse_at(N, G * XI_N[g], G * ETA_N[g], G * ZETA_N[g])[0]
             ee += 0.5 * det * energy_density3(sig, 8 * h + g, mtab[k, E], mtab[k, NU])
-        scr.EE[h] = ee
-    for d in range(3):
-        coefficients(w, CM, x, hexes, h, d, 0.5 * dt, v)
-        coefficients(w, CV, v, hexes, h, d, 0.0, v)
-        coefficients(w, CN, x, hexes, h, d, 0.0, v)
-    T = scr.T
-    ok = hex_trial(w, sig, T, h, dt, mcon[k, K_LAM], mcon[k, K_MU], scr.VOL)
-    scr.OK[h] = ok
-    dp = 0.0
-    dv = 0.0
-    if ok:
-        dp, dv = returns(T, scr.VOL, hist, h, law[k], mtab, mcon, k)
-        hex_forces(w, T, h, scr.FH)
-        for g in range(8):
-            for c in range(N_SIG):
-                sig[8 * h + g, c] = T[8 * h + g, c]
-    scr.DP[h] = dp
-    scr.DV[h] = dv
+        EE[h] = ee
+
+
+@nb.njit(cache=True, error_model="numpy")
+def law_block(T, OK, sig, hist, mat, law, mtab, mcon, DP, DV, h0, n):
+    """The laws of hexes h0 … h0 + n − 1 whose Jacobians are positive: σ^{n+1} into sig (and
+    T), their dissipations into DP, DV (a hex with a bad Jacobian keeps σ^n, DP = DV = 0)."""
+    for j in range(n):
+        h = h0 + j
+        dp = 0.0
+        dv = 0.0
+        if OK[j]:
+            k = mat[h]
+            dp, dv = hex_returns(T, j, BLOCK, VOL_ROW, hist, sig, h, law[k], mtab, mcon, k)
+        DP[h] = dp
+        DV[h] = dv
 
 
 @nb.njit(cache=True, parallel=True, error_model="numpy")
@@ -491,18 +617,30 @@ def hex_elements(x, v, hexes, mat, mtab, mcon, law, sig, hist, scr, dt, last):
     Returns the first inverted hex (−1: none). Each hex writes only its own rows: threads give
     the same bits (the forces are summed per node afterwards, :func:`gather_forces`)."""
     nh = hexes.shape[0]
-    for h in nb.prange(nh):
-        one_hex(x, v, hexes, mat, mtab, mcon, law, sig, hist, scr, dt, last, h)
-    for h in range(nh):
-        if not scr.OK[h]:
-            return h
+    for b in nb.prange((nh + BLOCK - 1) // BLOCK):
+        h0 = b * BLOCK
+        n = min(nh - h0, BLOCK)
+        X = scr.W[b]
+        T = scr.T[b]
+        OK = scr.OK[b]
+        gather_block(x, v, sig, hexes, mat, mcon, X, h0, n)
+        if last:
+            elastic_energy_block(X, sig, mat, mtab, scr.EE, dt, h0, n)
+        trial_block(X, T, OK, dt, n)
+        law_block(T, OK, sig, hist, mat, law, mtab, mcon, scr.DP, scr.DV, h0, n)
+        forces_block(X, T, scr.FH[b], n)
+    for b in range(scr.OK.shape[0]):
+        for j in range(min(nh - b * BLOCK, BLOCK)):
+            if not scr.OK[b, j]:
+                return b * BLOCK + j
     return -1
 
 
 @nb.njit(cache=True, parallel=True)
 def gather_forces(f_int, FH, node_ptr, node_ref):
     """f_int[n] = Σ of FH over the (hex, local node) entries of node n in CSR order
-    (``node_ref`` = 3 × (8h + i)): a fixed order, whatever the threads."""
+    (``node_ref`` = 3 × (8h + i); FH (blocks, 24 BLOCK), :func:`scratch_shapes`): a fixed
+    order, whatever the threads."""
     for n in nb.prange(f_int.shape[0]):
         fx = 0.0
         fy = 0.0
@@ -511,26 +649,30 @@ def gather_forces(f_int, FH, node_ptr, node_ref):
             r = node_ref[j]
             h = r // 24
             c = r - 24 * h
-            fx += FH[h, c]
-            fy += FH[h, c + 1]
-            fz += FH[h, c + 2]
+            b = h // BLOCK
+            o = c * BLOCK + h - b * BLOCK
+            fx += FH[b, o]
+            fy += FH[b, o + BLOCK]
+            fz += FH[b, o + 2 * BLOCK]
         f_int[n, 0] = fx
         f_int[n, 1] = fy
         f_int[n, 2] = fz
 
 
+@nb.njit(cache=True, inline="always")
+def node_comp(x, hexes, h, d):
+    """(c1 … c7) of component d of the nodes of hex h."""
+    return coef(x[hexes[h, 0], d], x[hexes[h, 1], d], x[hexes[h, 2], d], x[hexes[h, 3], d],
+                x[hexes[h, 4], d], x[hexes[h, 5], d], x[hexes[h, 6], d], x[hexes[h, 7], d])
+
+
 @nb.njit(cache=True)
 def point_volumes(x, hexes, out):
     """V_g = det J_g (weight 1) of every Gauss point on x, into out (8 Nh,)."""
-    w = np.empty(N_W)
-    z = np.zeros_like(x)
     for h in range(hexes.shape[0]):
-        for d in range(3):
-            coefficients(w, CN, x, hexes, h, d, 0.0, z)
+        N = (node_comp(x, hexes, h, 0), node_comp(x, hexes, h, 1), node_comp(x, hexes, h, 2))
         for g in range(8):
-            xi, eta, zeta = gauss(g)
-            out[8 * h + g] = inverse(deriv(w, CN, 0, xi, eta, zeta), deriv(w, CN, 1, xi, eta, zeta),
-                                     deriv(w, CN, 2, xi, eta, zeta))[0]
+            out[8 * h + g] = inverse_at(N, G * XI_N[g], G * ETA_N[g], G * ZETA_N[g])[0]
 
 
 @nb.njit(cache=True)

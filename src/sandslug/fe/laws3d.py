@@ -27,7 +27,7 @@ import math
 
 import numba as nb
 
-from .constitutive import ELASTIC, FOAM, J2
+from .constitutive import FOAM, J2
 from .constitutive.foam_overstress import EPS_D, H_T, IKN, IKNH, IKS, KD, Y, _flow
 from .constitutive.j2 import CS_Q, H_ISO, KDDT, KI3MH, SIG_Y, _rate_root
 from .constitutive.layout import K_LAM, K_MU
@@ -48,17 +48,24 @@ def q2_3(t):
     return 1.5 * (a * a + b * b + c * c + 2.0 * (t[3] * t[3] + t[4] * t[4] + t[5] * t[5]))
 
 
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def j2_yields(t, hist, o, mtab, k):
+    """Whether the trial stress t (6-tuple) of point row o is outside J2's yield surface."""
+    sy = mtab[k, SIG_Y] + mtab[k, H_ISO] * hist[o, H3_EQ]
+    return q2_3(t) > sy * sy
+
+
 @nb.njit(cache=True, error_model="numpy")
-def j2_flow3(T, o, hist, mtab, mcon, k):
-    """J2's radial return of row o of T in place (Simo & Hughes, Box 3.2); (w_p, w_v) per unit
-    volume (0, 0 where it stays elastic)."""
-    t = (T[o, 0], T[o, 1], T[o, 2], T[o, 3], T[o, 4], T[o, 5])
+def j2_return3(t, hist, o, mtab, mcon, k):
+    """J2's radial return of the trial stress t (6-tuple) of point row o (Simo & Hughes,
+    Box 3.2), its history updated in place: (σ (6-tuple), w_p, w_v) per unit volume (t, 0, 0
+    where it stays elastic)."""
     H = mtab[k, H_ISO]
     ep = hist[o, H3_EQ]
     sy = mtab[k, SIG_Y] + H * ep
     q2 = q2_3(t)
     if not (q2 > sy * sy):
-        return 0.0, 0.0
+        return t, 0.0, 0.0
     mu = mcon[k, K_MU]
     m3 = 3.0 * mu
     qtr = math.sqrt(q2)
@@ -68,36 +75,50 @@ def j2_flow3(T, o, hist, mtab, mcon, k):
         dep = _rate_root(qtr, m3, sy, H, kdt, mtab[k, CS_Q], dep)
     p = (t[0] + t[1] + t[2]) / 3.0
     c = 1.5 * dep / qtr  # Δε^p = c s^tr
-    for i in range(3):
-        d = c * (t[i] - p)
-        T[o, i] = t[i] - 2.0 * mu * d
-        hist[o, i] += d
-    for i in range(3, 6):
-        g = 2.0 * c * t[i]  # engineering shear
-        T[o, i] = t[i] - mu * g
-        hist[o, i] += g
+    d0 = c * (t[0] - p)
+    d1 = c * (t[1] - p)
+    d2 = c * (t[2] - p)
+    g3 = 2.0 * c * t[3]  # engineering shears
+    g4 = 2.0 * c * t[4]
+    g5 = 2.0 * c * t[5]
+    hist[o, 0] += d0
+    hist[o, 1] += d1
+    hist[o, 2] += d2
+    hist[o, 3] += g3
+    hist[o, 4] += g4
+    hist[o, 5] += g5
     hist[o, H3_EQ] = ep + dep
     qn = qtr - m3 * dep
     wv = 0.0
     if kdt > 0.0:
         wv = max(0.0, (qn - (sy + H * dep)) * dep)
-    return qn * dep, wv
+    s = (t[0] - 2.0 * mu * d0, t[1] - 2.0 * mu * d1, t[2] - 2.0 * mu * d2, t[3] - mu * g3,
+         t[4] - mu * g4, t[5] - mu * g5)
+    return s, qn * dep, wv
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def foam_yields(t, hist, o, mtab, k):
+    """Whether a component of the trial stress t (6-tuple) of point row o is beyond its
+    flow stress (σ_c, and through the thickness the densified one)."""
+    Y0 = mtab[k, Y]
+    Y2 = Y0
+    if t[2] < 0.0 and -hist[o, CRUSH] > mtab[k, EPS_D]:
+        Y2 = Y0 + mtab[k, H_T] * (-hist[o, CRUSH] - mtab[k, EPS_D])
+    return (abs(t[0]) > Y0 or abs(t[1]) > Y0 or abs(t[2]) > Y2 or abs(t[3]) > Y0
+            or abs(t[4]) > Y0 or abs(t[5]) > Y0)
 
 
 @nb.njit(cache=True, error_model="numpy")
-def foam_flow3(T, o, hist, mtab, mcon, k):
-    """The foam's implicit over-stress return of row o of T in place (module docstring);
-    (w_p, w_v) per unit volume."""
+def foam_return3(t, hist, o, mtab, mcon, k):
+    """The foam's implicit over-stress return of the trial stress t (6-tuple) of point row o
+    (module docstring), its history updated in place: (σ (6-tuple), w_p, w_v) per unit volume."""
+    if not foam_yields(t, hist, o, mtab, k):
+        return t, 0.0, 0.0
     Y0 = mtab[k, Y]
     epsD = mtab[k, EPS_D]
     H = mtab[k, H_T]
-    t0, t1, t2 = T[o, 0], T[o, 1], T[o, 2]
-    Y2 = Y0
-    if t2 < 0.0 and -hist[o, CRUSH] > epsD:
-        Y2 = Y0 + H * (-hist[o, CRUSH] - epsD)
-    if not (abs(t0) > Y0 or abs(t1) > Y0 or abs(t2) > Y2 or abs(T[o, 3]) > Y0
-            or abs(T[o, 4]) > Y0 or abs(T[o, 5]) > Y0):
-        return 0.0, 0.0
+    t0, t1, t2 = t[0], t[1], t[2]
     lam = mcon[k, K_LAM]
     mu = mcon[k, K_MU]
     kd = mcon[k, KD]
@@ -120,49 +141,64 @@ def foam_flow3(T, o, hist, mtab, mcon, k):
         if ch <= 1e-15 + 1e-13 * (abs(p0) + abs(p1) + abs(p2)):
             break
     iks = mcon[k, IKS]
-    g3 = _flow(T[o, 3], hist[o, 3], iks, iks, Y0, epsD, H, False)
-    g4 = _flow(T[o, 4], hist[o, 4], iks, iks, Y0, epsD, H, False)
-    g5 = _flow(T[o, 5], hist[o, 5], iks, iks, Y0, epsD, H, False)
+    g3 = _flow(t[3], hist[o, 3], iks, iks, Y0, epsD, H, False)
+    g4 = _flow(t[4], hist[o, 4], iks, iks, Y0, epsD, H, False)
+    g5 = _flow(t[5], hist[o, 5], iks, iks, Y0, epsD, H, False)
     ptr = p0 + p1 + p2
-    T[o, 0] = t0 - lam * ptr - 2.0 * mu * p0
-    T[o, 1] = t1 - lam * ptr - 2.0 * mu * p1
-    T[o, 2] = t2 - lam * ptr - 2.0 * mu * p2
-    T[o, 3] -= mu * g3
-    T[o, 4] -= mu * g4
-    T[o, 5] -= mu * g5
+    s = (t0 - lam * ptr - 2.0 * mu * p0, t1 - lam * ptr - 2.0 * mu * p1,
+         t2 - lam * ptr - 2.0 * mu * p2, t[3] - mu * g3, t[4] - mu * g4, t[5] - mu * g5)
     hist[o, 0] = e0 + p0
     hist[o, 1] = e1 + p1
     hist[o, 2] = e2 + p2
     hist[o, 3] += g3
     hist[o, 4] += g4
     hist[o, 5] += g5
-    wp = (T[o, 0] * p0 + T[o, 1] * p1 + T[o, 2] * p2 + T[o, 3] * g3 + T[o, 4] * g4
-          + T[o, 5] * g5)
+    wp = s[0] * p0 + s[1] * p1 + s[2] * p2 + s[3] * g3 + s[4] * g4 + s[5] * g5
     wv = kd * (p0 * p0 + p1 * p1 + p2 * p2 + g3 * g3 + g4 * g4 + g5 * g5)
-    return wp, wv
+    return s, wp, wv
 
 
 @nb.njit(cache=True, error_model="numpy")
 def law_return3(T, o, hist, law, mtab, mcon, k):
     """Row o's trial stress through its law, in place: (w_p, w_v) per unit volume."""
+    t = (T[o, 0], T[o, 1], T[o, 2], T[o, 3], T[o, 4], T[o, 5])
     if law == J2:
-        return j2_flow3(T, o, hist, mtab, mcon, k)
-    if law == FOAM:
-        return foam_flow3(T, o, hist, mtab, mcon, k)
-    return 0.0, 0.0
+        s, wp, wv = j2_return3(t, hist, o, mtab, mcon, k)
+    elif law == FOAM:
+        s, wp, wv = foam_return3(t, hist, o, mtab, mcon, k)
+    else:
+        return 0.0, 0.0
+    for c in range(6):
+        T[o, c] = s[c]
+    return wp, wv
 
 
 @nb.njit(cache=True, error_model="numpy")
-def returns(T, VOL, hist, h, law, mtab, mcon, k):
-    """The eight points of hex h through the law: the plastic (w_p − w_v) and viscous (w_v)
-    dissipation over their mid-step volumes, in point order."""
+def hex_returns(T, j, stride, vrow, hist, sig, h, law, mtab, mcon, k):
+    """The eight points of hex h through the law, T the element loop's block table of trial
+    stresses and mid-step volumes (hex j of the block, row r at r stride + j; point g's stress in
+    rows 6g …, its volume in row vrow + g):
+    the returned stresses into sig rows 8h … and back into T; the plastic (w_p − w_v) and
+    viscous (w_v) dissipation over their mid-step volumes, in point order. Only the points
+    outside the yield surface go through the return (an elastic point costs its check)."""
     dp = 0.0
     dv = 0.0
-    if law == ELASTIC:
-        return dp, dv
     for g in range(8):
         o = 8 * h + g
-        wp, wv = law_return3(T, o, hist, law, mtab, mcon, k)
-        dp += (wp - wv) * VOL[o]
-        dv += wv * VOL[o]
+        r = 6 * g * stride + j
+        t = (T[r], T[r + stride], T[r + 2 * stride], T[r + 3 * stride], T[r + 4 * stride],
+             T[r + 5 * stride])
+        if law == J2 and j2_yields(t, hist, o, mtab, k):
+            t, wp, wv = j2_return3(t, hist, o, mtab, mcon, k)
+        elif law == FOAM and foam_yields(t, hist, o, mtab, k):
+            t, wp, wv = foam_return3(t, hist, o, mtab, mcon, k)
+        else:
+            wp = 0.0
+            wv = 0.0
+        vol = T[(vrow + g) * stride + j]
+        dp += (wp - wv) * vol
+        dv += wv * vol
+        for c in range(6):
+            sig[o, c] = t[c]
+            T[r + c * stride] = t[c]
     return dp, dv

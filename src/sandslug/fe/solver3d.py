@@ -28,7 +28,7 @@ from ..errors import BlowUpError, SandslugError
 from . import constitutive as C
 from . import materials as M
 from .constitutive.layout import RHO
-from .hex import N_SIG, N_W, gather_forces, hex_critical_dt, hex_elements, point_volumes
+from .hex import BLOCK, N_T, N_W, gather_forces, hex_critical_dt, hex_elements, point_volumes
 from .laws3d import N_HIST3
 from .mesh3d import Mesh3D
 
@@ -85,13 +85,13 @@ class FE3ModelArrays(NamedTuple):
 
 
 class HexScratch(NamedTuple):
-    """The element loop's work arrays (made once per kernel call): W (Nh, N_W) per-hex
-    coefficients, T (Np, 6) trial stresses, VOL (Np,) mid-step volumes, FH (Nh, 24) nodal
-    forces, OK (Nh,), DP, DV, EE (Nh,) each hex's dissipations and elastic energy."""
+    """The element loop's work arrays (made once per kernel call): per block of hex.BLOCK
+    hexes (row b), the tables of hex.py's layout: W (Nb, N_W BLOCK) the gathered nodes, σ^n,
+    λ, μ; T (Nb, N_T BLOCK) trial stresses and mid-step volumes; FH (Nb, 24 BLOCK) nodal
+    forces; OK (Nb, BLOCK); and per hex DP, DV, EE (Nh,) its dissipations and elastic energy."""
 
     W: np.ndarray
     T: np.ndarray
-    VOL: np.ndarray
     FH: np.ndarray
     OK: np.ndarray
     DP: np.ndarray
@@ -101,9 +101,10 @@ class HexScratch(NamedTuple):
 
 @nb.njit(cache=True)
 def scratch3(nh):
-    return HexScratch(np.empty((nh, N_W)), np.empty((8 * nh, N_SIG)), np.empty(8 * nh),
-                      np.zeros((nh, 24)), np.empty(nh, dtype=np.bool_), np.zeros(nh),
-                      np.zeros(nh), np.zeros(nh))
+    nb_ = (nh + BLOCK - 1) // BLOCK
+    return HexScratch(np.zeros((nb_, N_W * BLOCK)), np.zeros((nb_, N_T * BLOCK)),
+                      np.zeros((nb_, 24 * BLOCK)), np.ones((nb_, BLOCK), dtype=np.bool_),
+                      np.zeros(nh), np.zeros(nh), np.zeros(nh))
 
 
 @nb.njit(cache=True, error_model="numpy")
