@@ -38,7 +38,7 @@ FOAM_ID = FOAM
 CRUSH = 2  # the foam's crush component: σ_33
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def q2_3(t):
     """q² = 3/2 s:s of a 6-component stress tuple."""
     p = (t[0] + t[1] + t[2]) / 3.0
@@ -46,13 +46,6 @@ def q2_3(t):
     b = t[1] - p
     c = t[2] - p
     return 1.5 * (a * a + b * b + c * c + 2.0 * (t[3] * t[3] + t[4] * t[4] + t[5] * t[5]))
-
-
-@nb.njit(cache=True, inline="always", error_model="numpy")
-def j2_yields(t, hist, o, mtab, k):
-    """Whether the trial stress t (6-tuple) of point row o is outside J2's yield surface."""
-    sy = mtab[k, SIG_Y] + mtab[k, H_ISO] * hist[o, H3_EQ]
-    return q2_3(t) > sy * sy
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -177,28 +170,34 @@ def law_return3(T, o, hist, law, mtab, mcon, k):
 def hex_returns(T, j, stride, vrow, hist, sig, h, law, mtab, mcon, k):
     """The eight points of hex h through the law, T the element loop's block table of trial
     stresses and mid-step volumes (hex j of the block, row r at r stride + j; point g's stress in
-    rows 6g …, its volume in row vrow + g):
-    the returned stresses into sig rows 8h … and back into T; the plastic (w_p − w_v) and
-    viscous (w_v) dissipation over their mid-step volumes, in point order. Only the points
-    outside the yield surface go through the return (an elastic point costs its check)."""
+    rows 6g …, its volume in row vrow + g): the returned stresses into sig rows 8h … and back
+    into T; the plastic (w_p − w_v) and viscous (w_v) dissipation over their mid-step volumes,
+    in point order. Only the points outside the yield surface go through the return (an
+    elastic point costs its check and adds nothing)."""
     dp = 0.0
     dv = 0.0
+    sy0 = mtab[k, SIG_Y]
+    Hk = mtab[k, H_ISO]
     for g in range(8):
         o = 8 * h + g
         r = 6 * g * stride + j
         t = (T[r], T[r + stride], T[r + 2 * stride], T[r + 3 * stride], T[r + 4 * stride],
              T[r + 5 * stride])
-        if law == J2 and j2_yields(t, hist, o, mtab, k):
-            t, wp, wv = j2_return3(t, hist, o, mtab, mcon, k)
-        elif law == FOAM and foam_yields(t, hist, o, mtab, k):
-            t, wp, wv = foam_return3(t, hist, o, mtab, mcon, k)
+        if law == J2:
+            sy = sy0 + Hk * hist[o, H3_EQ]
+            plastic = q2_3(t) > sy * sy
         else:
-            wp = 0.0
-            wv = 0.0
-        vol = T[(vrow + g) * stride + j]
-        dp += (wp - wv) * vol
-        dv += wv * vol
+            plastic = law == FOAM and foam_yields(t, hist, o, mtab, k)
+        if plastic:
+            if law == J2:
+                t, wp, wv = j2_return3(t, hist, o, mtab, mcon, k)
+            else:
+                t, wp, wv = foam_return3(t, hist, o, mtab, mcon, k)
+            vol = T[(vrow + g) * stride + j]
+            dp += (wp - wv) * vol
+            dv += wv * vol
+            for c in range(6):
+                T[r + c * stride] = t[c]
         for c in range(6):
             sig[o, c] = t[c]
-            T[r + c * stride] = t[c]
     return dp, dv

@@ -101,10 +101,11 @@ class HexScratch(NamedTuple):
 
 @nb.njit(cache=True)
 def scratch3(nh):
+    """The :class:`HexScratch` of nh hexes (every entry the loop reads it writes first)."""
     nb_ = (nh + BLOCK - 1) // BLOCK
-    return HexScratch(np.zeros((nb_, N_W * BLOCK)), np.zeros((nb_, N_T * BLOCK)),
-                      np.zeros((nb_, 24 * BLOCK)), np.ones((nb_, BLOCK), dtype=np.bool_),
-                      np.zeros(nh), np.zeros(nh), np.zeros(nh))
+    return HexScratch(np.empty((nb_, N_W * BLOCK)), np.empty((nb_, N_T * BLOCK)),
+                      np.empty((nb_, 24 * BLOCK)), np.empty((nb_, BLOCK), dtype=np.bool_),
+                      np.empty(nh), np.empty(nh), np.empty(nh))
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -222,10 +223,10 @@ def _all_finite(x, acc):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def advance3(fs, fm, f_ext, dt, nsteps):
-    """``nsteps`` steps of the structure (f_ext held fixed); 0, or 1 (NaN / inverted hex)."""
+def advance3_with(fs, fm, scr, f_ext, dt, nsteps):
+    """:func:`advance3` with the work arrays ``scr`` (:func:`scratch3` of the model's hexes,
+    kept between calls: a caller that steps a few steps at a time saves their allocation)."""
     mcon, law = C.constants(fm.mtab, dt)
-    scr = scratch3(fm.hexes.shape[0])
     for step in range(nsteps):
         last = step == nsteps - 1
         update_nodes(fs, fm, f_ext, dt, last)
@@ -233,6 +234,12 @@ def advance3(fs, fm, f_ext, dt, nsteps):
             return 1
         fs.acc[A_STEPS] += 1.0
     return _all_finite(fs.x, fs.acc)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def advance3(fs, fm, f_ext, dt, nsteps):
+    """``nsteps`` steps of the structure (f_ext held fixed); 0, or 1 (NaN / inverted hex)."""
+    return advance3_with(fs, fm, scratch3(fm.hexes.shape[0]), f_ext, dt, nsteps)
 
 
 # --------------------------------------------------------------------------------------------
@@ -328,6 +335,7 @@ class FE3State:
     x0: np.ndarray
     t: float = 0.0
     n_steps: int = 0
+    _scr: object = field(default=None, repr=False, compare=False)  # step()'s work arrays
 
     def arrays(self) -> FE3Arrays:
         return FE3Arrays(self.x, self.v, self.m, self.f_int, self.sig, self.hist, self.vol0,
@@ -394,7 +402,11 @@ def step(model: FE3Model, state: FE3State, dt: float, f_ext: np.ndarray | None =
     if model.mesh.n_elements < PARALLEL_MIN_HEXES and threads > 1:
         nb.set_num_threads(1)  # a small mesh: the threads' barriers cost more than they give
     try:
-        rc = advance3(state.arrays(), model.arrays(), f_ext, float(dt), int(n))
+        nh = model.mesh.n_elements
+        scr = state._scr
+        if scr is None or scr.DP.shape[0] != nh:
+            scr = state._scr = scratch3(nh)
+        rc = advance3_with(state.arrays(), model.arrays(), scr, f_ext, float(dt), int(n))
     finally:
         nb.set_num_threads(threads)
     done = int(round(state.acc[A_STEPS])) - state.n_steps
