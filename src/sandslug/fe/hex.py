@@ -6,7 +6,7 @@ same on ζ = +1. Eight Gauss points (±1/√3)³, weight 1, point g next to node
 8h + g of the per-point arrays (sig, hist, vol0).
 
 **Fields by coefficients.** A nodal field is u(ξ, η, ζ) = c0 + c1 ξ + c2 η + c3 ζ + c4 ξη +
-c5 ηζ + c6 ξζ + c7 ξηζ, c_k = ⅛ Σ_I h_k(I) u_I with h_k the sign patterns :data:`HK`; its
+c5 ηζ + c6 ξζ + c7 ξηζ, c_k = ⅛ Σ_I h_k(I) u_I with h_k(I) the signs of ξ_I, η_I, … ξ_I η_I ζ_I; its
 derivatives are u_ξ = c1 + c4 η + c6 ζ + c7 ηζ, u_η = c2 + c4 ξ + c5 ζ + c7 ξζ,
 u_ζ = c3 + c5 η + c6 ξ + c7 ξη. A power P = Σ_k G_k · c_k(v) gives the nodal forces
 f_I = ⅛ Σ_k h_k(I) G_k.
@@ -56,12 +56,11 @@ import llvmlite.binding as llvm
 import numba as nb
 import numpy as np
 
-from .constitutive.layout import E, K_LAM, K_MU, KIND, NU, RHO
-from .laws3d import FOAM_ID, hex_returns
+from .constitutive.layout import K_LAM, K_MU
+from .laws3d import law_block
 
-# The passes run four hexes in SIMD lanes only if LLVM's loop vectorizer may check at run time
-# that their arrays do not overlap: more segments than its default limits (as fe/quad.py), and
-# more loads of one table than it compares by default when it merges their checks (100).
+# SIMD lanes need LLVM's loop vectorizer to check at run time that the passes' arrays do not
+# overlap: more segments than its default limits (fe/quad.py) and more loads to merge (100).
 for _opt in ("-runtime-memory-check-threshold=256", "-vectorize-memory-check-threshold=256",
              "-vectorize-scev-check-threshold=256", "-memory-check-merge-threshold=4096"):
     llvm.set_option("sandslug", _opt)
@@ -71,9 +70,6 @@ G = 1.0 / math.sqrt(3.0)
 XI_N = (-1.0, 1.0, 1.0, -1.0, -1.0, 1.0, 1.0, -1.0)
 ETA_N = (-1.0, -1.0, 1.0, 1.0, -1.0, -1.0, 1.0, 1.0)
 ZETA_N = (-1.0, -1.0, -1.0, -1.0, 1.0, 1.0, 1.0, 1.0)
-# h_k(I) for k = 1 … 7: ξ, η, ζ, ξη, ηζ, ξζ, ξηζ
-HK = np.array([[XI_N[i], ETA_N[i], ZETA_N[i], XI_N[i] * ETA_N[i], ETA_N[i] * ZETA_N[i],
-                XI_N[i] * ZETA_N[i], XI_N[i] * ETA_N[i] * ZETA_N[i]] for i in range(8)])
 N_SIG = 6
 # The element loop's block tables (HexScratch): row r of the block's hex j at r BLOCK + j.
 # The gathered W: x_d of node i in row 8d + i, v_d in 24 + 8d + i, σ^n of point g in S_ROW + 6g …,
@@ -126,17 +122,11 @@ def comp(X, h, r, back, rv):
 
 
 @nb.njit(cache=True, inline="always")
-def plain(X, h, r):
-    return coef(at(X, r, h), at(X, r + 1, h), at(X, r + 2, h), at(X, r + 3, h), at(X, r + 4, h),
-                at(X, r + 5, h), at(X, r + 6, h), at(X, r + 7, h))
-
-
-@nb.njit(cache=True, inline="always")
 def fields(X, h, back):
     """The fields of hex h: x − back·v, v and x (columns h of the gathered table X)."""
     M = (comp(X, h, 0, back, 24), comp(X, h, 8, back, 32), comp(X, h, 16, back, 40))
-    V = (plain(X, h, 24), plain(X, h, 32), plain(X, h, 40))
-    N = (plain(X, h, 0), plain(X, h, 8), plain(X, h, 16))
+    V = (comp(X, h, 24, 0.0, 24), comp(X, h, 32, 0.0, 32), comp(X, h, 40, 0.0, 40))
+    N = (comp(X, h, 0, 0.0, 24), comp(X, h, 8, 0.0, 32), comp(X, h, 16, 0.0, 40))
     return M, V, N
 
 
@@ -316,14 +306,6 @@ def rotate(R, s11, s22, s33, s23, s13, s12):
             T00 * R20 + T01 * R21 + T02 * R22, T00 * R10 + T01 * R11 + T02 * R12)
 
 
-@nb.njit(cache=True, error_model="numpy")
-def energy_density3(s, o, E_, nu):
-    """2 × the stored energy per unit volume σ:C^{−1}:σ of row o of ``s`` (isotropic)."""
-    a, b, c = s[o, 0], s[o, 1], s[o, 2]
-    w = (a * a + b * b + c * c - 2.0 * nu * (a * b + b * c + a * c)) / E_
-    return w + 2.0 * (1.0 + nu) * (s[o, 3] ** 2 + s[o, 4] ** 2 + s[o, 5] ** 2) / E_
-
-
 @nb.njit(cache=True, inline="always")
 def cov(M, V, a, b, xi, eta, zeta):
     """d_ab = ½(v_a·g_b + v_b·g_a) on the mid-step configuration M at (ξ, η, ζ) (a < b)."""
@@ -364,11 +346,14 @@ def line_dilatation(M, V, zeta):
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
-def trial_point(M, V, N, X, h, g, R, lam, mu, dt, xi, eta, zeta, dxe, dxz, dez, dil3):
-    """Gauss point g (ξ, η, ζ)'s trial stress (rotated σ^n, block rows S_ROW + 6g …, plus the elastic predictor
-    with D̄ dt) before the enhanced strain, its mid-step volume ½(det J^{n+½} + det J^{n+1})
-    and whether both are positive. dxe, dxz, dez: its shears d_ξη, d_ξζ, d_ηζ at their sampling
-    points; dil3: ⅓ the line's dilatation."""
+def trial_point(F, X, h, g, q, xi, eta, zeta, s):
+    """Gauss point g (ξ, η, ζ)'s trial stress (rotated σ^n, block rows S_ROW + 6g …, plus the
+    elastic predictor with D̄ dt) before the enhanced strain, its mid-step volume
+    ½(det J^{n+½} + det J^{n+1}) and whether both are positive. F = (M, V, N) the fields,
+    q = (R, λ, μ, dt), s = (d_ξη, d_ξζ, d_ηζ at their sampling points, ⅓ the line's dilatation)."""
+    M, V, N = F
+    R, lam, mu, dt = q
+    dxe, dxz, dez, dil3 = s
     g0, g1, g2 = jac(M, xi, eta, zeta)
     v0 = d_xi(V, eta, zeta)
     v1 = d_eta(V, xi, zeta)
@@ -398,7 +383,8 @@ def snn(t, n0, n1, n2):
 
 @nb.njit(cache=True, inline="always")
 def store_enhanced(T, h, g, t, vol, a, e):
-    """Point g's trial stress t plus the enhanced strain a n⊗n (e = (λ, μ, n)) into T, its volume into VOL."""
+    """Point g's trial stress t plus the enhanced strain a n⊗n (e = (λ, μ, n)) and its volume
+    into T."""
     lam, mu, n0, n1, n2 = e
     la = lam * a
     ma = 2.0 * mu * a
@@ -435,14 +421,16 @@ def trial_block(X, T, OK, dt, n):
         d02p = cov(M, V, 0, 2, 0.0, G, 0.0)
         d12m = cov(M, V, 1, 2, -G, 0.0, 0.0)
         d12p = cov(M, V, 1, 2, G, 0.0, 0.0)
-        t0, w0, k0 = trial_point(M, V, N, X, h, 0, R, lam, mu, dt, -G, -G, -G, d01m, d02m, d12m, dil3m)
-        t1, w1, k1 = trial_point(M, V, N, X, h, 1, R, lam, mu, dt, G, -G, -G, d01m, d02m, d12p, dil3m)
-        t2, w2, k2 = trial_point(M, V, N, X, h, 2, R, lam, mu, dt, G, G, -G, d01m, d02p, d12p, dil3m)
-        t3, w3, k3 = trial_point(M, V, N, X, h, 3, R, lam, mu, dt, -G, G, -G, d01m, d02p, d12m, dil3m)
-        t4, w4, k4 = trial_point(M, V, N, X, h, 4, R, lam, mu, dt, -G, -G, G, d01p, d02m, d12m, dil3p)
-        t5, w5, k5 = trial_point(M, V, N, X, h, 5, R, lam, mu, dt, G, -G, G, d01p, d02m, d12p, dil3p)
-        t6, w6, k6 = trial_point(M, V, N, X, h, 6, R, lam, mu, dt, G, G, G, d01p, d02p, d12p, dil3p)
-        t7, w7, k7 = trial_point(M, V, N, X, h, 7, R, lam, mu, dt, -G, G, G, d01p, d02p, d12m, dil3p)
+        F = (M, V, N)
+        q = (R, lam, mu, dt)
+        t0, w0, k0 = trial_point(F, X, h, 0, q, -G, -G, -G, (d01m, d02m, d12m, dil3m))
+        t1, w1, k1 = trial_point(F, X, h, 1, q, G, -G, -G, (d01m, d02m, d12p, dil3m))
+        t2, w2, k2 = trial_point(F, X, h, 2, q, G, G, -G, (d01m, d02p, d12p, dil3m))
+        t3, w3, k3 = trial_point(F, X, h, 3, q, -G, G, -G, (d01m, d02p, d12m, dil3m))
+        t4, w4, k4 = trial_point(F, X, h, 4, q, -G, -G, G, (d01p, d02m, d12m, dil3p))
+        t5, w5, k5 = trial_point(F, X, h, 5, q, G, -G, G, (d01p, d02m, d12p, dil3p))
+        t6, w6, k6 = trial_point(F, X, h, 6, q, G, G, G, (d01p, d02p, d12p, dil3p))
+        t7, w7, k7 = trial_point(F, X, h, 7, q, -G, G, G, (d01p, d02p, d12m, dil3p))
         OK[np.uint64(h)] = (detc > 0.0) & k0 & k1 & k2 & k3 & k4 & k5 & k6 & k7
         # the enhanced thickness strain
         n0, n1, n2 = d_zeta(M, 0.0, 0.0)
@@ -532,7 +520,7 @@ def forces_block(X, T, FH, n):
     of the module docstring) into FH: f_x, f_y, f_z of local node i in rows 3i …"""
     z = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     for h in range(n):
-        N = (plain(X, h, 0), plain(X, h, 8), plain(X, h, 16))
+        N = (comp(X, h, 0, 0.0, 24), comp(X, h, 8, 0.0, 32), comp(X, h, 16, 0.0, 40))
         P = (z, z, z)
         P, q0, a0, b0, c0 = force_point(P, N, T, h, 0, -G, -G, -G)
         P, q1, a1, b1, c1 = force_point(P, N, T, h, 1, G, -G, -G)
@@ -580,40 +568,11 @@ def gather_block(x, v, sig, hexes, mat, mcon, X, h0, n):
         X[(LAM_ROW + 1) * BLOCK + j] = mcon[k, K_MU]
 
 
-@nb.njit(cache=True, error_model="numpy")
-def elastic_energy_block(X, sig, mat, mtab, EE, dt, h0, n):
-    """EE[h] = ½ Σ_g V_g σ^n:C^{−1}:σ^n on x^n = x^{n+1} − dt v, hexes h0 … h0 + n − 1."""
-    for j in range(n):
-        h = h0 + j
-        N = fields(X, j, dt)[0]
-        k = mat[h]
-        ee = 0.0
-        for g in range(8):
-            det = inverse_at(N, G * XI_N[g], G * ETA_N[g], G * ZETA_N[g])[0]
-            ee += 0.5 * det * energy_density3(sig, 8 * h + g, mtab[k, E], mtab[k, NU])
-        EE[h] = ee
-
-
-@nb.njit(cache=True, error_model="numpy")
-def law_block(T, OK, sig, hist, mat, law, mtab, mcon, DP, DV, h0, n):
-    """The laws of hexes h0 … h0 + n − 1 whose Jacobians are positive: σ^{n+1} into sig (and
-    T), their dissipations into DP, DV (a hex with a bad Jacobian keeps σ^n, DP = DV = 0)."""
-    for j in range(n):
-        h = h0 + j
-        dp = 0.0
-        dv = 0.0
-        if OK[j]:
-            k = mat[h]
-            dp, dv = hex_returns(T, j, BLOCK, VOL_ROW, hist, sig, h, law[k], mtab, mcon, k)
-        DP[h] = dp
-        DV[h] = dv
-
-
 @nb.njit(cache=True, parallel=True, error_model="numpy")
-def hex_elements(x, v, hexes, mat, mtab, mcon, law, sig, hist, scr, dt, last):
+def hex_elements(x, v, hexes, mat, mtab, mcon, law, sig, hist, scr, dt):
     """The element loop of one step after the node update (x = x^{n+1}, v = v^{n+1/2}): every
     Gauss point's stress and history, each hex's nodal forces into scr.FH, its plastic and viscous
-    dissipation into scr.DP, scr.DV and (``last``) the elastic energy of σ^n on x^n into scr.EE.
+    dissipation into scr.DP, scr.DV.
     Returns the first inverted hex (−1: none). Each hex writes only its own rows: threads give
     the same bits (the forces are summed per node afterwards, :func:`gather_forces`)."""
     nh = hexes.shape[0]
@@ -624,10 +583,8 @@ def hex_elements(x, v, hexes, mat, mtab, mcon, law, sig, hist, scr, dt, last):
         T = scr.T[b]
         OK = scr.OK[b]
         gather_block(x, v, sig, hexes, mat, mcon, X, h0, n)
-        if last:
-            elastic_energy_block(X, sig, mat, mtab, scr.EE, dt, h0, n)
         trial_block(X, T, OK, dt, n)
-        law_block(T, OK, sig, hist, mat, law, mtab, mcon, scr.DP, scr.DV, h0, n)
+        law_block(T, OK, sig, hist, mat, law, mtab, mcon, scr.DP, scr.DV, h0, n, BLOCK, VOL_ROW)
         forces_block(X, T, scr.FH[b], n)
     for b in range(scr.OK.shape[0]):
         for j in range(min(nh - b * BLOCK, BLOCK)):
@@ -636,95 +593,7 @@ def hex_elements(x, v, hexes, mat, mtab, mcon, law, sig, hist, scr, dt, last):
     return -1
 
 
-@nb.njit(cache=True, parallel=True)
-def gather_forces(f_int, FH, node_ptr, node_ref):
-    """f_int[n] = Σ of FH over the (hex, local node) entries of node n in CSR order
-    (``node_ref`` = 3 × (8h + i); FH (blocks, 24 BLOCK), :func:`scratch_shapes`): a fixed
-    order, whatever the threads."""
-    for n in nb.prange(f_int.shape[0]):
-        fx = 0.0
-        fy = 0.0
-        fz = 0.0
-        for j in range(node_ptr[n], node_ptr[n + 1]):
-            r = node_ref[j]
-            h = r // 24
-            c = r - 24 * h
-            b = h // BLOCK
-            o = c * BLOCK + h - b * BLOCK
-            fx += FH[b, o]
-            fy += FH[b, o + BLOCK]
-            fz += FH[b, o + 2 * BLOCK]
-        f_int[n, 0] = fx
-        f_int[n, 1] = fy
-        f_int[n, 2] = fz
-
-
-@nb.njit(cache=True, inline="always")
-def node_comp(x, hexes, h, d):
-    """(c1 … c7) of component d of the nodes of hex h."""
-    return coef(x[hexes[h, 0], d], x[hexes[h, 1], d], x[hexes[h, 2], d], x[hexes[h, 3], d],
-                x[hexes[h, 4], d], x[hexes[h, 5], d], x[hexes[h, 6], d], x[hexes[h, 7], d])
-
-
-@nb.njit(cache=True)
-def point_volumes(x, hexes, out):
-    """V_g = det J_g (weight 1) of every Gauss point on x, into out (8 Nh,)."""
-    for h in range(hexes.shape[0]):
-        N = (node_comp(x, hexes, h, 0), node_comp(x, hexes, h, 1), node_comp(x, hexes, h, 2))
-        for g in range(8):
-            out[8 * h + g] = inverse_at(N, G * XI_N[g], G * ETA_N[g], G * ZETA_N[g])[0]
-
-
-@nb.njit(cache=True)
-def hex_critical_dt(x, hexes, mat, mtab, vol0, foam_strain):
-    """min over hexes of DT_FACTOR · V/(largest face area)/c_p on ``x`` (V: Σ_g V_g), the density
-    ρ_0 V_0/V; hexes of a law that crushes are taken compressed by ``foam_strain``."""
-    nh = hexes.shape[0]
-    vols = np.empty(8 * nh)
-    point_volumes(x, hexes, vols)
-    best = 1e300
-    for h in range(nh):
-        amax = 0.0
-        for f in range(6):
-            amax = max(amax, face_area(x, hexes, h, f))
-        V = 0.0
-        V0 = 0.0
-        for g in range(8):
-            V += vols[8 * h + g]
-            V0 += vol0[8 * h + g]
-        if V <= 0.0:
-            return 0.0
-        k = mat[h]
-        E_ = mtab[k, E]
-        nu = mtab[k, NU]
-        rho = mtab[k, RHO] * V0 / V
-        cp = math.sqrt(E_ * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu) * rho))
-        dte = DT_FACTOR * V / amax / cp
-        if int(mtab[k, KIND]) == FOAM_ID and foam_strain > 0.0:
-            dte *= math.sqrt(1.0 - foam_strain)
-        best = min(best, dte)
-    return best
-
-
 # the six faces of a hex, outward normals for a positive Jacobian (nodes counter-clockwise seen
 # from outside)
 FACES = np.array([[0, 3, 2, 1], [4, 5, 6, 7], [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6],
                   [3, 0, 4, 7]], dtype=np.int64)
-
-
-@nb.njit(cache=True)
-def face_area(x, hexes, h, f):
-    """Area of face f of hex h (half the cross product of its diagonals' norm)."""
-    a = hexes[h, FACES[f, 0]]
-    b = hexes[h, FACES[f, 1]]
-    c = hexes[h, FACES[f, 2]]
-    d = hexes[h, FACES[f, 3]]
-    p0 = x[c, 0] - x[a, 0]
-    p1 = x[c, 1] - x[a, 1]
-    p2 = x[c, 2] - x[a, 2]
-    q0 = x[d, 0] - x[b, 0]
-    q1 = x[d, 1] - x[b, 1]
-    q2 = x[d, 2] - x[b, 2]
-    return 0.5 * math.sqrt((p1 * q2 - p2 * q1) ** 2 + (p2 * q0 - p0 * q2) ** 2
-                           + (p0 * q1 - p1 * q0) ** 2)
-

@@ -201,3 +201,19 @@ def hex_returns(T, j, stride, vrow, hist, sig, h, law, mtab, mcon, k):
         for c in range(6):
             sig[o, c] = t[c]
     return dp, dv
+
+
+@nb.njit(cache=True, error_model="numpy")
+def law_block(T, OK, sig, hist, mat, law, mtab, mcon, DP, DV, h0, n, stride, vrow):
+    """The laws of hexes h0 … h0 + n − 1 (a block of the element loop, T its table: hex.py)
+    whose Jacobians are positive: σ^{n+1} into sig (and T), their dissipations into DP, DV (a
+    hex with a bad Jacobian keeps σ^n, DP = DV = 0)."""
+    for j in range(n):
+        h = h0 + j
+        dp = 0.0
+        dv = 0.0
+        if OK[j]:
+            k = mat[h]
+            dp, dv = hex_returns(T, j, stride, vrow, hist, sig, h, law[k], mtab, mcon, k)
+        DP[h] = dp
+        DV[h] = dv

@@ -27,8 +27,10 @@ import numpy as np
 from ..errors import BlowUpError, SandslugError
 from . import constitutive as C
 from . import materials as M
-from .constitutive.layout import RHO
-from .hex import BLOCK, N_T, N_W, gather_forces, hex_critical_dt, hex_elements, point_volumes
+from .constitutive.layout import E, KIND, NU, RHO
+from .hex import (BLOCK, DT_FACTOR, ETA_N, FACES, G, N_T, N_W, XI_N, ZETA_N, coef, hex_elements,
+                  inverse_at)
+from .laws3d import FOAM_ID
 from .laws3d import N_HIST3
 from .mesh3d import Mesh3D
 
@@ -106,6 +108,126 @@ def scratch3(nh):
     return HexScratch(np.empty((nb_, N_W * BLOCK)), np.empty((nb_, N_T * BLOCK)),
                       np.empty((nb_, 24 * BLOCK)), np.empty((nb_, BLOCK), dtype=np.bool_),
                       np.empty(nh), np.empty(nh), np.empty(nh))
+
+
+@nb.njit(cache=True, parallel=True)
+def gather_forces(f_int, FH, node_ptr, node_ref):
+    """f_int[n] = Σ of FH over the (hex, local node) entries of node n in CSR order
+    (``node_ref`` = 3 × (8h + i); FH (blocks, 24 BLOCK), :class:`HexScratch`): a fixed
+    order, whatever the threads."""
+    for n in nb.prange(f_int.shape[0]):
+        fx = 0.0
+        fy = 0.0
+        fz = 0.0
+        for j in range(node_ptr[n], node_ptr[n + 1]):
+            r = node_ref[j]
+            h = r // 24
+            c = r - 24 * h
+            b = h // BLOCK
+            o = c * BLOCK + h - b * BLOCK
+            fx += FH[b, o]
+            fy += FH[b, o + BLOCK]
+            fz += FH[b, o + 2 * BLOCK]
+        f_int[n, 0] = fx
+        f_int[n, 1] = fy
+        f_int[n, 2] = fz
+
+
+@nb.njit(cache=True, inline="always")
+def node_comp(x, v, back, hexes, h, d):
+    """(c1 … c7) of component d of x − back·v at the nodes of hex h."""
+    n = hexes[h]
+    return coef(x[n[0], d] - back * v[n[0], d], x[n[1], d] - back * v[n[1], d],
+                x[n[2], d] - back * v[n[2], d], x[n[3], d] - back * v[n[3], d],
+                x[n[4], d] - back * v[n[4], d], x[n[5], d] - back * v[n[5], d],
+                x[n[6], d] - back * v[n[6], d], x[n[7], d] - back * v[n[7], d])
+
+
+@nb.njit(cache=True, error_model="numpy")
+def energy_density3(s, o, E_, nu):
+    """2 × the stored energy per unit volume σ:C^{−1}:σ of row o of ``s`` (isotropic)."""
+    a, b, c = s[o, 0], s[o, 1], s[o, 2]
+    w = (a * a + b * b + c * c - 2.0 * nu * (a * b + b * c + a * c)) / E_
+    return w + 2.0 * (1.0 + nu) * (s[o, 3] ** 2 + s[o, 4] ** 2 + s[o, 5] ** 2) / E_
+
+
+@nb.njit(cache=True, error_model="numpy")
+def hex_energy(x, v, hexes, mat, mtab, sig, dt, h):
+    """½ Σ_g V_g σ^n:C^{−1}:σ^n of hex h on x^n = x^{n+1} − dt v (not inlined: numba's parallel
+    analysis stays out of its tuples)."""
+    N = (node_comp(x, v, dt, hexes, h, 0), node_comp(x, v, dt, hexes, h, 1),
+         node_comp(x, v, dt, hexes, h, 2))
+    k = mat[h]
+    ee = 0.0
+    for g in range(8):
+        det = inverse_at(N, G * XI_N[g], G * ETA_N[g], G * ZETA_N[g])[0]
+        ee += 0.5 * det * energy_density3(sig, 8 * h + g, mtab[k, E], mtab[k, NU])
+    return ee
+
+
+@nb.njit(cache=True, parallel=True)
+def elastic_energies(x, v, hexes, mat, mtab, sig, EE, dt):
+    """EE[h] = :func:`hex_energy` of every hex."""
+    for h in nb.prange(hexes.shape[0]):
+        EE[h] = hex_energy(x, v, hexes, mat, mtab, sig, dt, h)
+
+
+@nb.njit(cache=True)
+def point_volumes(x, hexes, out):
+    """V_g = det J_g (weight 1) of every Gauss point on x, into out (8 Nh,)."""
+    for h in range(hexes.shape[0]):
+        N = (node_comp(x, x, 0.0, hexes, h, 0), node_comp(x, x, 0.0, hexes, h, 1),
+             node_comp(x, x, 0.0, hexes, h, 2))
+        for g in range(8):
+            out[8 * h + g] = inverse_at(N, G * XI_N[g], G * ETA_N[g], G * ZETA_N[g])[0]
+
+
+@nb.njit(cache=True)
+def hex_critical_dt(x, hexes, mat, mtab, vol0, foam_strain):
+    """min over hexes of DT_FACTOR · V/(largest face area)/c_p on ``x`` (V: Σ_g V_g), the density
+    ρ_0 V_0/V; hexes of a law that crushes are taken compressed by ``foam_strain``."""
+    nh = hexes.shape[0]
+    vols = np.empty(8 * nh)
+    point_volumes(x, hexes, vols)
+    best = 1e300
+    for h in range(nh):
+        amax = 0.0
+        for f in range(6):
+            amax = max(amax, face_area(x, hexes, h, f))
+        V = 0.0
+        V0 = 0.0
+        for g in range(8):
+            V += vols[8 * h + g]
+            V0 += vol0[8 * h + g]
+        if V <= 0.0:
+            return 0.0
+        k = mat[h]
+        E_ = mtab[k, E]
+        nu = mtab[k, NU]
+        rho = mtab[k, RHO] * V0 / V
+        cp = math.sqrt(E_ * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu) * rho))
+        dte = DT_FACTOR * V / amax / cp
+        if int(mtab[k, KIND]) == FOAM_ID and foam_strain > 0.0:
+            dte *= math.sqrt(1.0 - foam_strain)
+        best = min(best, dte)
+    return best
+
+
+@nb.njit(cache=True)
+def face_area(x, hexes, h, f):
+    """Area of face f of hex h (half the cross product of its diagonals' norm)."""
+    a = hexes[h, FACES[f, 0]]
+    b = hexes[h, FACES[f, 1]]
+    c = hexes[h, FACES[f, 2]]
+    d = hexes[h, FACES[f, 3]]
+    p0 = x[c, 0] - x[a, 0]
+    p1 = x[c, 1] - x[a, 1]
+    p2 = x[c, 2] - x[a, 2]
+    q0 = x[d, 0] - x[b, 0]
+    q1 = x[d, 1] - x[b, 1]
+    q2 = x[d, 2] - x[b, 2]
+    return 0.5 * math.sqrt((p1 * q2 - p2 * q1) ** 2 + (p2 * q0 - p0 * q2) ** 2
+                           + (p0 * q1 - p1 * q0) ** 2)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -189,8 +311,10 @@ def update_nodes(fs, fm, f_ext, dt, last):
 def update_elements(fs, fm, mcon, law, scr, dt, last):
     """The element loop and the force gather; books the dissipation (in hex order). 1 on an
     inverted hex (its index in acc[A_BAD])."""
+    if last:  # before σ is updated
+        elastic_energies(fs.x, fs.v, fm.hexes, fm.mat, fm.mtab, fs.sig, scr.EE, dt)
     bad = hex_elements(fs.x, fs.v, fm.hexes, fm.mat, fm.mtab, mcon, law, fs.sig, fs.hist, scr,
-                       dt, last)
+                       dt)
     acc = fs.acc
     if bad >= 0:
         acc[A_BAD] = bad
