@@ -6,10 +6,13 @@ One central-difference step (Newmark β = 0, lumped mass), as in :mod:`sandslug.
    held dofs, the compression-only foundation x_3 ≥ 0) and the momentum they remove booked as
    their reaction impulse, by direction (:func:`update_nodes`, serial: its sums in node order);
 2. x^{n+1} = x^n + dt v^{n+1/2};
-3. the element loop (:func:`sandslug.fe.hex.hex_elements`, ``prange`` over hexes, each writing
-   only its own rows and its 24 nodal forces), then f_int^{n+1} gathered per node in a fixed
-   order (:func:`sandslug.fe.hex.gather_forces`), the dissipations summed over hexes in order:
-   1, 2 or N threads give the same bits.
+3. the element loop (:func:`sandslug.fe.hex.hex_elements`, ``prange`` over blocks of hexes, each
+   hex writing only its own rows and its 24 nodal forces, four hexes at a time in SIMD lanes),
+   then f_int^{n+1} gathered per node in a fixed order (:func:`gather_forces`), the dissipations
+   summed over hexes in order: 1, 2 or N threads give the same bits.
+
+:func:`step` keeps the loop's work arrays (:class:`HexScratch`) on the state between calls;
+:func:`advance3` makes them per call, :func:`advance3_with` takes them from its caller.
 
 Units SI, whole 3D model (forces N, momenta N s, energies J: of the model, a quarter of the plate
 for a quarter model; the scenarios scale by ``Mesh3D.factor``).
