@@ -6,9 +6,9 @@ same on ζ = +1. Eight Gauss points (±1/√3)³, weight 1, point g next to node
 8h + g of the per-point arrays (sig, hist, vol0).
 
 **Fields by coefficients.** A nodal field is u(ξ, η, ζ) = c0 + c1 ξ + c2 η + c3 ζ + c4 ξη +
-c5 ηζ + c6 ξζ + c7 ξηζ, c_k = ⅛ Σ_I h_k(I) u_I with h_k(I) the signs of ξ_I, η_I, … ξ_I η_I ζ_I; its
-derivatives are u_ξ = c1 + c4 η + c6 ζ + c7 ηζ, u_η = c2 + c4 ξ + c5 ζ + c7 ξζ,
-u_ζ = c3 + c5 η + c6 ξ + c7 ξη. A power P = Σ_k G_k · c_k(v) gives the nodal forces
+c5 ηζ + c6 ξζ + c7 ξηζ, c_k = ⅛ Σ_I h_k(I) u_I with h_k(I) the signs of ξ_I, η_I, …,
+ξ_I η_I ζ_I; its derivatives are u_ξ = c1 + c4 η + c6 ζ + c7 ηζ,
+u_η = c2 + c4 ξ + c5 ζ + c7 ξζ, u_ζ = c3 + c5 η + c6 ξ + c7 ξη. A power P = Σ_k G_k · c_k(v) gives the nodal forces
 f_I = ⅛ Σ_k h_k(I) G_k.
 
 **The strain** (docs/theory/fe3d.md). With g_a = ∂x/∂ξ_a (the Jacobian's columns) and
@@ -40,12 +40,12 @@ predictor with D̄ dt, the law at each point (laws3d.py), the forces on x^{n+1} 
 Stress rows: (σ11, σ22, σ33, σ23, σ13, σ12); plastic strains likewise with engineering shears.
 
 **The loop** (:func:`hex_elements`) runs over blocks of :data:`BLOCK` hexes (``prange``), each
-block in passes over its hexes: the nodes' x and v gathered into a hex-major table (row k,
-column h); the trial stresses and the enhanced strain (:func:`trial_block`); the laws
-(points outside the yield surface only, laws3d.hex_returns); the nodal forces
+block in passes over its hexes: the nodes' x, v and σ^n gathered into the block's table (row r
+of its hex j at r·BLOCK + j); the trial stresses and the enhanced strain (:func:`trial_block`);
+the laws (points outside the yield surface only, laws3d.hex_returns); the nodal forces
 (:func:`forces_block`). The trial and force passes are written without branches or calls, the
-eight points spelled out, over hex-major arrays: LLVM runs four hexes at once in SIMD lanes
-(without fast-math: no sum is reordered, the bits are those of one hex at a time).
+eight points spelled out, over these tables with unsigned indices: LLVM runs four hexes at once
+in SIMD lanes (without fast-math: no sum is reordered, the bits are those of one hex at a time).
 """
 
 from __future__ import annotations
@@ -83,11 +83,9 @@ N_T = 56
 DT_FACTOR = 0.9  # of the characteristic length V / (largest face area)
 
 
-# A field is (cx, cy, cz), each the coefficients (c1 … c7) of one component (module docstring).
-
 @nb.njit(cache=True, inline="always")
 def coef(u0, u1, u2, u3, u4, u5, u6, u7):
-    """(c1 … c7) of the nodal values u0 … u7."""
+    """(c1 … c7) of the nodal values u0 … u7; a field is (cx, cy, cz), one such per component."""
     return (0.125 * (-u0 + u1 + u2 - u3 - u4 + u5 + u6 - u7),
             0.125 * (-u0 - u1 + u2 + u3 - u4 - u5 + u6 + u7),
             0.125 * (-u0 - u1 - u2 - u3 + u4 + u5 + u6 + u7),
@@ -470,8 +468,9 @@ def force_point(P, N, T, h, g, xi, eta, zeta):
     r = 6 * g
     t0, t1, t2 = at(T, r, h), at(T, r + 1, h), at(T, r + 2, h)
     p = (t0 + t1 + t2) / 3.0
-    S00, S11, S22, S12, S02, S01 = to_contravariant(r0, r1, r2, t0 - p, t1 - p, t2 - p,
-                                                    at(T, r + 3, h), at(T, r + 4, h), at(T, r + 5, h))
+    t3, t4, t5 = at(T, r + 3, h), at(T, r + 4, h), at(T, r + 5, h)
+    S00, S11, S22, S12, S02, S01 = to_contravariant(r0, r1, r2, t0 - p, t1 - p, t2 - p, t3, t4,
+                                                    t5)
     P = power(P, 0, xi, eta, zeta, scale(S00 * det, g0))
     P = power(P, 1, xi, eta, zeta, scale(S11 * det, g1))
     P = power(P, 2, xi, eta, zeta, scale(S22 * det, g2))

@@ -33,8 +33,7 @@ from . import materials as M
 from .constitutive.layout import E, KIND, NU, RHO
 from .hex import (BLOCK, DT_FACTOR, ETA_N, FACES, G, N_T, N_W, XI_N, ZETA_N, coef, hex_elements,
                   inverse_at)
-from .laws3d import FOAM_ID
-from .laws3d import N_HIST3
+from .laws3d import FOAM_ID, N_HIST3
 from .mesh3d import Mesh3D
 
 # accumulator slots (state.acc)
@@ -90,10 +89,11 @@ class FE3ModelArrays(NamedTuple):
 
 
 class HexScratch(NamedTuple):
-    """The element loop's work arrays (made once per kernel call): per block of hex.BLOCK
-    hexes (row b), the tables of hex.py's layout: W (Nb, N_W BLOCK) the gathered nodes, σ^n,
-    λ, μ; T (Nb, N_T BLOCK) trial stresses and mid-step volumes; FH (Nb, 24 BLOCK) nodal
-    forces; OK (Nb, BLOCK); and per hex DP, DV, EE (Nh,) its dissipations and elastic energy."""
+    """The element loop's work arrays (:func:`scratch3`; :func:`step` keeps them on the state):
+    per block of hex.BLOCK hexes (row b), the tables of hex.py's layout: W (Nb, N_W BLOCK) the
+    gathered nodes, σ^n, λ, μ; T (Nb, N_T BLOCK) trial stresses and mid-step volumes; FH (Nb,
+    24 BLOCK) nodal forces; OK (Nb, BLOCK); and per hex DP, DV, EE (Nh,) its dissipations and
+    elastic energy."""
 
     W: np.ndarray
     T: np.ndarray
