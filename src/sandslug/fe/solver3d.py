@@ -6,10 +6,13 @@ One central-difference step (Newmark β = 0, lumped mass), as in :mod:`sandslug.
    held dofs, the compression-only foundation x_3 ≥ 0) and the momentum they remove booked as
    their reaction impulse, by direction (:func:`update_nodes`, serial: its sums in node order);
 2. x^{n+1} = x^n + dt v^{n+1/2};
-3. the element loop (:func:`sandslug.fe.hex.hex_elements`, ``prange`` over hexes, each writing
-   only its own rows and its 24 nodal forces), then f_int^{n+1} gathered per node in a fixed
-   order (:func:`sandslug.fe.hex.gather_forces`), the dissipations summed over hexes in order:
-   1, 2 or N threads give the same bits.
+3. the element loop (:func:`sandslug.fe.hex.hex_elements`, ``prange`` over blocks of hexes, each
+   hex writing only its own rows and its 24 nodal forces, four hexes at a time in SIMD lanes),
+   then f_int^{n+1} gathered per node in a fixed order (:func:`gather_forces`), the dissipations
+   summed over hexes in order: 1, 2 or N threads give the same bits.
+
+:func:`step` keeps the loop's work arrays (:class:`HexScratch`) on the state between calls;
+:func:`advance3` makes them per call, :func:`advance3_with` takes them from its caller.
 
 Units SI, whole 3D model (forces N, momenta N s, energies J: of the model, a quarter of the plate
 for a quarter model; the scenarios scale by ``Mesh3D.factor``).
@@ -27,9 +30,10 @@ import numpy as np
 from ..errors import BlowUpError, SandslugError
 from . import constitutive as C
 from . import materials as M
-from .constitutive.layout import RHO
-from .hex import N_SIG, N_W, gather_forces, hex_critical_dt, hex_elements, point_volumes
-from .laws3d import N_HIST3
+from .constitutive.layout import E, KIND, NU, RHO
+from .hex import (BLOCK, DT_FACTOR, ETA_N, FACES, G, N_T, N_W, XI_N, ZETA_N, coef, hex_elements,
+                  inverse_at)
+from .laws3d import FOAM_ID, N_HIST3
 from .mesh3d import Mesh3D
 
 # accumulator slots (state.acc)
@@ -85,13 +89,14 @@ class FE3ModelArrays(NamedTuple):
 
 
 class HexScratch(NamedTuple):
-    """The element loop's work arrays (made once per kernel call): W (Nh, N_W) per-hex
-    coefficients, T (Np, 6) trial stresses, VOL (Np,) mid-step volumes, FH (Nh, 24) nodal
-    forces, OK (Nh,), DP, DV, EE (Nh,) each hex's dissipations and elastic energy."""
+    """The element loop's work arrays (:func:`scratch3`; :func:`step` keeps them on the state):
+    per block of hex.BLOCK hexes (row b), the tables of hex.py's layout: W (Nb, N_W BLOCK) the
+    gathered nodes, σ^n, λ, μ; T (Nb, N_T BLOCK) trial stresses and mid-step volumes; FH (Nb,
+    24 BLOCK) nodal forces; OK (Nb, BLOCK); and per hex DP, DV, EE (Nh,) its dissipations and
+    elastic energy."""
 
     W: np.ndarray
     T: np.ndarray
-    VOL: np.ndarray
     FH: np.ndarray
     OK: np.ndarray
     DP: np.ndarray
@@ -101,9 +106,131 @@ class HexScratch(NamedTuple):
 
 @nb.njit(cache=True)
 def scratch3(nh):
-    return HexScratch(np.empty((nh, N_W)), np.empty((8 * nh, N_SIG)), np.empty(8 * nh),
-                      np.zeros((nh, 24)), np.empty(nh, dtype=np.bool_), np.zeros(nh),
-                      np.zeros(nh), np.zeros(nh))
+    """The :class:`HexScratch` of nh hexes (every entry the loop reads it writes first)."""
+    nb_ = (nh + BLOCK - 1) // BLOCK
+    return HexScratch(np.empty((nb_, N_W * BLOCK)), np.empty((nb_, N_T * BLOCK)),
+                      np.empty((nb_, 24 * BLOCK)), np.empty((nb_, BLOCK), dtype=np.bool_),
+                      np.empty(nh), np.empty(nh), np.empty(nh))
+
+
+@nb.njit(cache=True, parallel=True)
+def gather_forces(f_int, FH, node_ptr, node_ref):
+    """f_int[n] = Σ of FH over the (hex, local node) entries of node n in CSR order
+    (``node_ref`` = 3 × (8h + i); FH (blocks, 24 BLOCK), :class:`HexScratch`): a fixed
+    order, whatever the threads."""
+    for n in nb.prange(f_int.shape[0]):
+        fx = 0.0
+        fy = 0.0
+        fz = 0.0
+        for j in range(node_ptr[n], node_ptr[n + 1]):
+            r = node_ref[j]
+            h = r // 24
+            c = r - 24 * h
+            b = h // BLOCK
+            o = c * BLOCK + h - b * BLOCK
+            fx += FH[b, o]
+            fy += FH[b, o + BLOCK]
+            fz += FH[b, o + 2 * BLOCK]
+        f_int[n, 0] = fx
+        f_int[n, 1] = fy
+        f_int[n, 2] = fz
+
+
+@nb.njit(cache=True, inline="always")
+def node_comp(x, v, back, hexes, h, d):
+    """(c1 … c7) of component d of x − back·v at the nodes of hex h."""
+    n = hexes[h]
+    return coef(x[n[0], d] - back * v[n[0], d], x[n[1], d] - back * v[n[1], d],
+                x[n[2], d] - back * v[n[2], d], x[n[3], d] - back * v[n[3], d],
+                x[n[4], d] - back * v[n[4], d], x[n[5], d] - back * v[n[5], d],
+                x[n[6], d] - back * v[n[6], d], x[n[7], d] - back * v[n[7], d])
+
+
+@nb.njit(cache=True, error_model="numpy")
+def energy_density3(s, o, E_, nu):
+    """2 × the stored energy per unit volume σ:C^{−1}:σ of row o of ``s`` (isotropic)."""
+    a, b, c = s[o, 0], s[o, 1], s[o, 2]
+    w = (a * a + b * b + c * c - 2.0 * nu * (a * b + b * c + a * c)) / E_
+    return w + 2.0 * (1.0 + nu) * (s[o, 3] ** 2 + s[o, 4] ** 2 + s[o, 5] ** 2) / E_
+
+
+@nb.njit(cache=True, error_model="numpy")
+def hex_energy(x, v, hexes, mat, mtab, sig, dt, h):
+    """½ Σ_g V_g σ^n:C^{−1}:σ^n of hex h on x^n = x^{n+1} − dt v (not inlined: numba's parallel
+    analysis stays out of its tuples)."""
+    N = (node_comp(x, v, dt, hexes, h, 0), node_comp(x, v, dt, hexes, h, 1),
+         node_comp(x, v, dt, hexes, h, 2))
+    k = mat[h]
+    ee = 0.0
+    for g in range(8):
+        det = inverse_at(N, G * XI_N[g], G * ETA_N[g], G * ZETA_N[g])[0]
+        ee += 0.5 * det * energy_density3(sig, 8 * h + g, mtab[k, E], mtab[k, NU])
+    return ee
+
+
+@nb.njit(cache=True, parallel=True)
+def elastic_energies(x, v, hexes, mat, mtab, sig, EE, dt):
+    """EE[h] = :func:`hex_energy` of every hex."""
+    for h in nb.prange(hexes.shape[0]):
+        EE[h] = hex_energy(x, v, hexes, mat, mtab, sig, dt, h)
+
+
+@nb.njit(cache=True)
+def point_volumes(x, hexes, out):
+    """V_g = det J_g (weight 1) of every Gauss point on x, into out (8 Nh,)."""
+    for h in range(hexes.shape[0]):
+        N = (node_comp(x, x, 0.0, hexes, h, 0), node_comp(x, x, 0.0, hexes, h, 1),
+             node_comp(x, x, 0.0, hexes, h, 2))
+        for g in range(8):
+            out[8 * h + g] = inverse_at(N, G * XI_N[g], G * ETA_N[g], G * ZETA_N[g])[0]
+
+
+@nb.njit(cache=True)
+def hex_critical_dt(x, hexes, mat, mtab, vol0, foam_strain):
+    """min over hexes of DT_FACTOR · V/(largest face area)/c_p on ``x`` (V: Σ_g V_g), the density
+    ρ_0 V_0/V; hexes of a law that crushes are taken compressed by ``foam_strain``."""
+    nh = hexes.shape[0]
+    vols = np.empty(8 * nh)
+    point_volumes(x, hexes, vols)
+    best = 1e300
+    for h in range(nh):
+        amax = 0.0
+        for f in range(6):
+            amax = max(amax, face_area(x, hexes, h, f))
+        V = 0.0
+        V0 = 0.0
+        for g in range(8):
+            V += vols[8 * h + g]
+            V0 += vol0[8 * h + g]
+        if V <= 0.0:
+            return 0.0
+        k = mat[h]
+        E_ = mtab[k, E]
+        nu = mtab[k, NU]
+        rho = mtab[k, RHO] * V0 / V
+        cp = math.sqrt(E_ * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu) * rho))
+        dte = DT_FACTOR * V / amax / cp
+        if int(mtab[k, KIND]) == FOAM_ID and foam_strain > 0.0:
+            dte *= math.sqrt(1.0 - foam_strain)
+        best = min(best, dte)
+    return best
+
+
+@nb.njit(cache=True)
+def face_area(x, hexes, h, f):
+    """Area of face f of hex h (half the cross product of its diagonals' norm)."""
+    a = hexes[h, FACES[f, 0]]
+    b = hexes[h, FACES[f, 1]]
+    c = hexes[h, FACES[f, 2]]
+    d = hexes[h, FACES[f, 3]]
+    p0 = x[c, 0] - x[a, 0]
+    p1 = x[c, 1] - x[a, 1]
+    p2 = x[c, 2] - x[a, 2]
+    q0 = x[d, 0] - x[b, 0]
+    q1 = x[d, 1] - x[b, 1]
+    q2 = x[d, 2] - x[b, 2]
+    return 0.5 * math.sqrt((p1 * q2 - p2 * q1) ** 2 + (p2 * q0 - p0 * q2) ** 2
+                           + (p0 * q1 - p1 * q0) ** 2)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -187,8 +314,10 @@ def update_nodes(fs, fm, f_ext, dt, last):
 def update_elements(fs, fm, mcon, law, scr, dt, last):
     """The element loop and the force gather; books the dissipation (in hex order). 1 on an
     inverted hex (its index in acc[A_BAD])."""
+    if last:  # before σ is updated
+        elastic_energies(fs.x, fs.v, fm.hexes, fm.mat, fm.mtab, fs.sig, scr.EE, dt)
     bad = hex_elements(fs.x, fs.v, fm.hexes, fm.mat, fm.mtab, mcon, law, fs.sig, fs.hist, scr,
-                       dt, last)
+                       dt)
     acc = fs.acc
     if bad >= 0:
         acc[A_BAD] = bad
@@ -221,10 +350,10 @@ def _all_finite(x, acc):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def advance3(fs, fm, f_ext, dt, nsteps):
-    """``nsteps`` steps of the structure (f_ext held fixed); 0, or 1 (NaN / inverted hex)."""
+def advance3_with(fs, fm, scr, f_ext, dt, nsteps):
+    """:func:`advance3` with the work arrays ``scr`` (:func:`scratch3` of the model's hexes,
+    kept between calls: a caller that steps a few steps at a time saves their allocation)."""
     mcon, law = C.constants(fm.mtab, dt)
-    scr = scratch3(fm.hexes.shape[0])
     for step in range(nsteps):
         last = step == nsteps - 1
         update_nodes(fs, fm, f_ext, dt, last)
@@ -232,6 +361,12 @@ def advance3(fs, fm, f_ext, dt, nsteps):
             return 1
         fs.acc[A_STEPS] += 1.0
     return _all_finite(fs.x, fs.acc)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def advance3(fs, fm, f_ext, dt, nsteps):
+    """``nsteps`` steps of the structure (f_ext held fixed); 0, or 1 (NaN / inverted hex)."""
+    return advance3_with(fs, fm, scratch3(fm.hexes.shape[0]), f_ext, dt, nsteps)
 
 
 # --------------------------------------------------------------------------------------------
@@ -327,6 +462,7 @@ class FE3State:
     x0: np.ndarray
     t: float = 0.0
     n_steps: int = 0
+    _scr: object = field(default=None, repr=False, compare=False)  # step()'s work arrays
 
     def arrays(self) -> FE3Arrays:
         return FE3Arrays(self.x, self.v, self.m, self.f_int, self.sig, self.hist, self.vol0,
@@ -393,7 +529,11 @@ def step(model: FE3Model, state: FE3State, dt: float, f_ext: np.ndarray | None =
     if model.mesh.n_elements < PARALLEL_MIN_HEXES and threads > 1:
         nb.set_num_threads(1)  # a small mesh: the threads' barriers cost more than they give
     try:
-        rc = advance3(state.arrays(), model.arrays(), f_ext, float(dt), int(n))
+        nh = model.mesh.n_elements
+        scr = state._scr
+        if scr is None or scr.DP.shape[0] != nh:
+            scr = state._scr = scratch3(nh)
+        rc = advance3_with(state.arrays(), model.arrays(), scr, f_ext, float(dt), int(n))
     finally:
         nb.set_num_threads(threads)
     done = int(round(state.acc[A_STEPS])) - state.n_steps
