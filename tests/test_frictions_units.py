@@ -289,7 +289,7 @@ def test_blowup_hint_names_the_cause_and_the_key():
     err = BlowUpError("FE element 404 inverted (J <= 0)")
     err.element, err.law = 404, FOAM
     hint = blowup_hint(load_preset("G-III"), err)
-    assert "target.hardening_modulus" in hint and "run.fe_safety" in hint
+    assert "crushed through" in hint and "run.fe_safety" in hint
     assert "target.core_layers" in hint
 
 

@@ -11,6 +11,7 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 from sandslug.errors import SandslugError, SpecError
 from sandslug.run import run
 from sandslug.spec import spec_from_dict
+from sandslug.targets import KINDS
 
 # (section, key, bad value, words the message must contain)
 BAD_VALUES = [
@@ -78,7 +79,7 @@ def test_bad_value_cli(cli, tmp_path, section, key, value, needle):
     (["--preset", "rigid", "--set", "run.dt=1e-6"], "stability limit"),
     (["--preset", "G-III", "--set", "run.dt=1e-6"], "stability limit"),
     (["--preset", "G-III", "--cb-over-H", "2"], "--cb-over-H applies to a block target"),
-    (["--preset", "rigid", "--set", "target.kind=beams"], "valid kinds: beam, block, plate, rigid"),
+    (["--preset", "rigid", "--set", "target.kind=beams"], "valid kinds: " + ", ".join(KINDS)),
     (["--preset", "rigid", "--set", "run.load=pulse"], "needs [target].kind beam or block or plate"),
     (["--preset", "rigid", "--set", "run.load=impulse"], "needs [target].kind beam or block or plate"),
     (["--preset", "clamped-monolithic", "--set", "run.load=impulse"], "needs target.initial_velocity"),
