@@ -189,6 +189,8 @@ def blowup_hint(sp: S.Spec, err: BlowUpError) -> str:
     inverted element, :func:`sandslug.fe.blowup.fe_blowup`) and the spec."""
     from .fe.materials import FOAM
 
+    if getattr(err, "hint", None):  # the engine knew (a 3D core hex)
+        return err.hint
     dt = (f"lower run.fe_safety (now {sp.run.fe_safety:g})" if sp.run.dt is None else
           f"lower run.dt (now {sp.run.dt:g} s) or leave it out")
     if err.law == FOAM:

@@ -543,8 +543,16 @@ def step(model: FE3Model, state: FE3State, dt: float, f_ext: np.ndarray | None =
         bad = int(state.acc[A_BAD])
         if bad >= 0:
             c = state.x[model.mesh.hexes[bad]].mean(axis=0)
-            raise BlowUpError(f"FE hex {bad} inverted (J <= 0) at x = ({c[0]:.6g}, {c[1]:.6g}, "
+            err = BlowUpError(f"FE hex {bad} inverted (J <= 0) at x = ({c[0]:.6g}, {c[1]:.6g}, "
                               f"{c[2]:.6g}) m, t = {state.t:.6g} s (dt = {dt:.3g} s)")
+            err.element, err.law = bad, None
+            if int(model.mtab[int(model.mesh.mat[bad]), M.KIND]) == M.FOAM:
+                # the 3D foam has no full compaction yet (the 2D law has: docs/theory/fe.md)
+                err.hint = ("likely cause: a core hex crushed through its densified state (the "
+                            "3D foam law has no full compaction yet): a stiffer densified core "
+                            "(target.hardening_modulus), a thicker core (target.core_thickness) "
+                            "or a milder load")
+            raise err
         raise BlowUpError(f"FE solution is NaN/inf at node {-bad - 2}, t = {state.t:.6g} s")
 
 

@@ -4,7 +4,7 @@ foundation (``targets/plate3d.py``), struck on its front face x_3 = T by the slu
 ``sand.standoff`` above it).
 
 One FE step Δ (central difference, :mod:`sandslug.fe.solver3d`, ``run.fe_safety`` × its stable
-limit) holds k sphere steps dt = Δ/k ≤ ``run.dt_fraction`` t_e (:mod:`sandslug.coupling3d`:
+limit, re-read every CHECK_EVERY steps as the mesh deforms) holds k sphere steps dt = Δ/k ≤ ``run.dt_fraction`` t_e (:mod:`sandslug.coupling3d`:
 the sand against the surface moving linearly over Δ; the next FE step applies its impulse,
 centred on the FE's time, :meth:`Coupled3DStepper._fe_step`): momentum is exact, and the master
 check ``momentum_balance_error`` is |sand + structure − the supports' and mirror planes'
@@ -88,6 +88,8 @@ class Coupled3DStepper:
         if spec.run.dt is not None and spec.run.dt > big:
             raise SpecError(f"run.dt = {spec.run.dt:.4g} s exceeds the plate's stable step "
                             f"{spec.run.fe_safety:g} x {self.lim:.4g} s", "run.dt")
+        self.fe_safety = spec.run.fe_safety
+        self.lim_min = self.lim
         self.dt = min(dt_s, big)
         self.sub = max(1, int(math.floor(big / self.dt * (1 + 1e-12))))
         self.Dt = self.sub * self.dt
@@ -173,6 +175,7 @@ class Coupled3DStepper:
                 self._coupled()
             self.n_fe += 1
             if self.n_fe % CHECK_EVERY == 0:
+                self._adapt()
                 if self.released:
                     if self._within_reach():
                         self._recouple()
@@ -180,6 +183,20 @@ class Coupled3DStepper:
                     self.released = True
                     self.t_released = self.fe.t
                     self.n_release += 1
+
+    def _adapt(self) -> None:
+        """The plate's stable step of the mesh as it now is (a crushed core's hexes are
+        thinner): where ``run.fe_safety`` × it has fallen below Δ, Δ shrinks (fewer sphere steps
+        in it, or a shorter sphere step when one is left); it does not grow back."""
+        lim = S3.stable_dt(self.model, self.fe, compressed=False)
+        self.lim_min = min(self.lim_min, lim)
+        big = self.fe_safety * lim
+        if self.Dt <= big:
+            return
+        self.dt = min(self.dt, big)
+        self.sub = max(1, int(math.floor(big / self.dt * (1 + 1e-12))))
+        self.Dt = self.sub * self.dt
+        self.s.dt = self.dt
 
     def _surface_z(self) -> tuple[float, float]:
         top = self.model.mesh.top
@@ -308,7 +325,8 @@ class Coupled3DStepper:
         st.update(J_node=self.J_node.copy(), J_lag=self.J_lag.copy(), f_prev=self.f_prev.copy(),
                   footprint=np.array(self.footprint).reshape(-1, N_RINGS),
                   scalars=np.array([self.fe.t, self.fe.n_steps, self.n_fe, self.max_err, self.q,
-                                    float(self.released), self.t_released, self.n_release]))
+                                    float(self.released), self.t_released, self.n_release,
+                                    self.dt, self.sub, self.lim_min]))
         return st
 
     def restore(self, st: dict) -> None:
@@ -322,6 +340,9 @@ class Coupled3DStepper:
         self.fe.t, self.fe.n_steps, self.n_fe = float(sc[0]), int(sc[1]), int(sc[2])
         self.max_err, self.q, self.released = float(sc[3]), float(sc[4]), bool(sc[5])
         self.t_released, self.n_release = float(sc[6]), int(sc[7])
+        self.dt, self.sub, self.lim_min = float(sc[8]), int(sc[9]), float(sc[10])
+        self.Dt = self.sub * self.dt
+        self.s.dt = self.dt
 
     def info(self) -> dict:
         s, sand, mesh = self.s, self.spec.sand, self.model.mesh
@@ -330,7 +351,8 @@ class Coupled3DStepper:
             n_particles=s.n, n_particles_full_slug=int(round(self.k * s.n)),
             n_elements=int(mesh.n_elements), n_nodes=int(mesh.n_nodes),
             n_surface_faces=int(len(self.quads)), n_steps=int(s.n_steps), n_fe_steps=self.n_fe,
-            dt=self.dt, dt_fe=self.Dt, dt_fe_stable=self.lim, substeps=self.sub, t_e=self.t_e,
+            dt=self.dt, dt_fe=self.Dt, dt_fe_stable=self.lim, dt_fe_stable_min_seen=self.lim_min,
+            substeps=self.sub, t_e=self.t_e,
             contact_law=sand.contact_law, momentum_balance_error=self.max_err,
             rho_bar_achieved=self.slug.rho_bar, eps_s=sand.eps_s, rho_c=sand.rho_max,
             footprint_area=self.A, I0_spheres=float(-self.k * self.P0[2] / self.A),
