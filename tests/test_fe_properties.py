@@ -47,8 +47,9 @@ def test_internal_forces_are_objective(th, s, shift):
        pre=st.lists(st.floats(-4e7, 4e7), min_size=4, max_size=4),
        eps2=st.floats(-2.0, 0.0))
 def test_foam_backward_euler_return_satisfies_the_overstress_law(L, pre, eps2):
-    # one step of a homogeneous deformation: every component either stays within Y_i or flows with
-    # |sigma_i| - Y_i(eps^p_i) = (eta/dt) |d eps^p_i| (Eq. 3.9, backward Euler), sign(d eps^p) = sign(sigma)
+    # one step of a homogeneous deformation: every component of the skeleton's stress either stays
+    # within Y_i or flows with |sigma_i| - Y_i(eps^p_i) = (eta/dt) |d eps^p_i| (Eq. 3.9, backward
+    # Euler), sign(d eps^p) = sign(sigma); below full compaction p_s acts beside it
     model = _free_model(FOAM)
     stt = S.init_state(model)
     stt.sig[:] = pre
@@ -61,10 +62,13 @@ def test_foam_backward_euler_return_satisfies_the_overstress_law(L, pre, eps2):
     S.step(model, stt, dt)
     row = model.mtab[0]
     Y0, eD, H, kd = row[M.Y], row[M.EPS_D], row[M.H_T], row[M.ETA] / dt
+    from sandslug.fe.constitutive.foam_overstress import H_PS
+
     for e in range(model.mesh.n_elements):
         d = stt.epsp[e] - e0[e]
+        p_s = stt.hist[e, H_PS]  # full compaction's pressure, in parallel: σ = σ_skeleton − p_s I
         for i in range(4):
-            sgm = stt.sig[e, i]
+            sgm = stt.sig[e, i] + (p_s if i < 3 else 0.0)  # the skeleton's, which the law governs
             Y = Y0
             if i == 1 and sgm < 0:
                 Y = Y0 + H * max(0.0, -stt.epsp[e, 1] - eD)
