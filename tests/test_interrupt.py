@@ -48,3 +48,25 @@ def test_refused_run_leaves_no_folder_and_a_plain_rerun_works(tmp_path, cli):
             "--out", out)
     assert r.returncode == 0, r.stderr
     assert (out / "summary.json").exists()
+
+
+def test_sigint_in_a_3d_run_keeps_its_partial_history(tmp_path):
+    """The 3D scenarios (spheres on a hex plate) keep what they computed too: the history with
+    its derived columns (p_f, p_t), its momentum to round-off."""
+    spec = tmp_path / "s.toml"
+    spec.write_text('base = "clamped-circular-3d"\n[sand]\ndiameter = 1.5e-3\n'
+                    '[target]\nradius = 0.04\n[run]\nt_end = 0.05\n')
+    out = tmp_path / "run"
+    p = _start(spec, out, "--frames", "2000", "--threads", "1", "--force")
+    t0 = time.time()
+    while not list((out / "frames").glob("*_0002.vtu")) and time.time() - t0 < 600:
+        time.sleep(0.05)
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=300)
+    assert p.returncode == 130, err
+    assert "Traceback" not in err
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "interrupted"
+    h = np.genfromtxt(out / "history.csv", delimiter=",", names=True)
+    assert len(h) > 2 and "p_f" in h.dtype.names
+    assert h["momentum_error"].max() < 1e-12

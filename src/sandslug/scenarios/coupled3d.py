@@ -34,7 +34,7 @@ import numpy as np
 
 from .. import coupling3d as C3
 from ..dem.state3d import SphereSystem
-from ..errors import BlowUpError, SpecError
+from ..errors import BlowUpError, Interrupted, SpecError
 from ..fe import solver3d as S3
 from ..result import Frame, Progress, SimResult
 from ..spec import Spec
@@ -387,7 +387,7 @@ def run_coupled3d(spec: Spec, progress: Progress = None, out=None, frame_sink=No
     try:
         res = run_spec_stepper(st, spec, t_end, spec.run.sample_interval(t_end, st.Dt), progress,
                                out, frame_sink, resume)
-    except BlowUpError as err:
+    except (BlowUpError, Interrupted) as err:  # what it produced, with its derived columns
         if getattr(err, "history", None):
             err.history = _finish(err.history, spec.sand.time_unit)
         raise

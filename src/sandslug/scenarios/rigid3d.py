@@ -18,7 +18,7 @@ import time
 import numpy as np
 
 from ..dem.state3d import Plane, SphereSystem
-from ..errors import BlowUpError, SpecError
+from ..errors import BlowUpError, Interrupted, SpecError
 from ..result import Frame, Progress, SimResult
 from ..spec import Spec, with_overrides
 from .sand import contact_model, slug3_for
@@ -256,7 +256,7 @@ def run_rigid3d(spec: Spec, progress: Progress = None, frames: int | None = None
         spec = with_overrides(spec, {"run": {"frames": frames}})
     try:
         res = run_spec_stepper(st, spec, t_end, every * st.dt, progress, out, frame_sink, resume)
-    except BlowUpError as err:
+    except (BlowUpError, Interrupted) as err:  # what it produced, with its derived columns
         if getattr(err, "history", None):
             err.history = _finish(err.history, spec.sand.time_unit)
         raise
