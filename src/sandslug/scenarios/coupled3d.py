@@ -40,7 +40,8 @@ from ..result import Frame, Progress, SimResult
 from ..spec import Spec
 from .impulse3d import deflection_profile, section_frame, write_profile
 from .model import end_time
-from .rigid3d import FACTOR, N_RINGS, check_size, default_dt3, footprint_area, threads_for
+from .rigid3d import (FACTOR, N_RINGS, check_size, default_dt3, footprint_area,
+                      footprint_field, ring_pressure, threads_for)
 from .sand import contact_model, slug3_for
 
 # the structure's energies (solver3d.energies) → history columns, per unit area of A
@@ -258,12 +259,9 @@ class Coupled3DStepper:
                               "sand.stiffness)")
 
     def _rings(self) -> np.ndarray:
-        s, surf = self.s, self.surf
-        fz = surf.fs[:, 2] if not self.released else np.zeros(s.n)
-        rho = np.hypot(s.x[:, 0], s.x[:, 1])
-        kk = np.searchsorted(self.ring_edges, rho, side="right") - 1
-        ok = (kk >= 0) & (kk < N_RINGS) & (fz != 0.0)
-        return np.bincount(kk[ok], weights=fz[ok], minlength=N_RINGS)[:N_RINGS] / self.ring_area
+        s = self.s
+        fz = self.surf.fs[:, 2] if not self.released else np.zeros(s.n)
+        return ring_pressure(s.x, fz, (0.0, 0.0), self.ring_edges, self.ring_area)
 
     def momentum_error(self) -> float:
         s, fe = self.s, self.fe
@@ -392,12 +390,7 @@ def run_coupled3d(spec: Spec, progress: Progress = None, out=None, frame_sink=No
             err.history = _finish(err.history, spec.sand.time_unit)
         raise
     res.history = _finish(res.history, spec.sand.time_unit)
-    mid = 0.5 * (st.ring_edges[1:] + st.ring_edges[:-1])
-    res.fields["p_footprint"] = dict(
-        dims=("t", "r"), coords={"r": (mid, "m", "ring centre: distance from the slug's axis")},
-        data=np.array(st.footprint).reshape(-1, N_RINGS), units="Pa",
-        long_name="pressure footprint p(r, t): the plate's normal force on the spheres of each "
-                  "ring over the ring's area")
+    res.fields["p_footprint"] = footprint_field(st.ring_edges, st.footprint, "the plate")
     r, w = deflection_profile(st.model, st.fe.x0, st.fe.x)
     h = res.history
     res.info.update(

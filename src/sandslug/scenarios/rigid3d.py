@@ -164,12 +164,7 @@ class Rigid3DStepper:
 
     def _rings(self) -> np.ndarray:
         s = self.s
-        fz = s.fb[:, 0, 2]  # the target's push on each sphere (+x_3)
-        rho = np.hypot(s.x[:, 0] - self.axis[0], s.x[:, 1] - self.axis[1])
-        k = np.searchsorted(self.ring_edges, rho, side="right") - 1
-        ok = (k >= 0) & (k < N_RINGS) & (fz != 0.0)
-        p = np.bincount(k[ok], weights=fz[ok], minlength=N_RINGS)[:N_RINGS]
-        return p / self.ring_area
+        return ring_pressure(s.x, s.fb[:, 0, 2], self.axis, self.ring_edges, self.ring_area)
 
     def sample(self) -> dict:
         s, k, A = self.s, self.k, self.A
@@ -226,6 +221,26 @@ class Rigid3DStepper:
             target_radius=float(s.pl_radius[0]) if np.isfinite(s.pl_radius[0]) else None)
 
 
+def ring_pressure(x, fz, axis, edges, area) -> np.ndarray:
+    """The footprint's row: the normal push fz (N, +x_3) on the spheres whose centres x lie in
+    each ring [edges_k, edges_k+1) about ``axis`` (x_1, x_2), over the ring's ``area``, Pa."""
+    rho = np.hypot(x[:, 0] - axis[0], x[:, 1] - axis[1])
+    k = np.searchsorted(edges, rho, side="right") - 1
+    ok = (k >= 0) & (k < N_RINGS) & (fz != 0.0)
+    return np.bincount(k[ok], weights=fz[ok], minlength=N_RINGS)[:N_RINGS] / area
+
+
+def footprint_field(edges, rows, what: str) -> dict:
+    """history.nc's 2D variable ``p_footprint(t, r)`` from the sampled ring rows; ``what``
+    names the face that pushes (the target, the plate)."""
+    mid = 0.5 * (edges[1:] + edges[:-1])
+    return dict(
+        dims=("t", "r"), coords={"r": (mid, "m", "ring centre: distance from the slug's axis")},
+        data=np.array(rows).reshape(-1, N_RINGS), units="Pa",
+        long_name=f"pressure footprint p(r, t): {what}'s normal force on the spheres of each "
+                  "ring over the ring's area")
+
+
 def _finish(cols: dict, time_unit: float) -> dict:
     """p_f over each sample interval (ΔI_t/Δt, so Σ p_f Δt = I_t), p_t = p_f, ε_c = 0, t̄."""
     hist = {k: np.asarray(v, dtype=np.int64 if k.startswith("n_") else float)
@@ -261,12 +276,7 @@ def run_rigid3d(spec: Spec, progress: Progress = None, frames: int | None = None
             err.history = _finish(err.history, spec.sand.time_unit)
         raise
     res.history = _finish(res.history, spec.sand.time_unit)
-    mid = 0.5 * (st.ring_edges[1:] + st.ring_edges[:-1])
-    res.fields["p_footprint"] = dict(
-        dims=("t", "r"), coords={"r": (mid, "m", "ring centre: distance from the slug's axis")},
-        data=np.array(st.footprint).reshape(-1, N_RINGS), units="Pa",
-        long_name="pressure footprint p(r, t): the target's normal force on the spheres of each "
-                  "ring over the ring's area")
+    res.fields["p_footprint"] = footprint_field(st.ring_edges, st.footprint, "the target")
     res.info.update(t_end=t_end, sample_every=every, stopped_early=res.stopped_early,
                     F_max=float(np.max(res.history["F_target"])),
                     I_target_final=float(res.history["I_target"][-1]),
