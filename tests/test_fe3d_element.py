@@ -174,7 +174,9 @@ def test_j2_return_is_on_the_yield_surface_and_deviatoric():
 
 
 def test_foam_crushes_at_sigma_c_and_locks_at_eps_D_through_the_thickness():
-    foam = M.foam(230, 1e9, 0.05, 1.5e6, 0.76, math.inf, 0.0)
+    # the paper's law (no full compaction: this mass-scaled run's fixed dt does not resolve the
+    # compaction's stiffening at J < J_f; that is tests/test_soft_core3d.py's)
+    foam = M.foam(230, 1e9, 0.05, 1.5e6, 0.76, math.inf, 0.0, compaction=0.0)
     h = uniaxial(foam, -50.0, 4000, 1e-5)
     eps = -h[:, 0]
     s = -h[:, 1]

@@ -4,8 +4,9 @@ The material table, the per-call constants (:func:`sandslug.fe.constitutive.cons
 and each law's own) and the laws' ids are the 2D ones (:mod:`sandslug.fe.constitutive`): a
 material row works in either dimension. What differs is the number of components: the stress
 (σ11, σ22, σ33, σ23, σ13, σ12) and, in the history ``hist`` (Np, N_HIST3), the plastic strain
-(ε^p_11, ε^p_22, ε^p_33, γ^p_23, γ^p_13, γ^p_12) (engineering shears) in columns 0–5 and J2's
-equivalent plastic strain ε̄^p in column 6.
+(ε^p_11, ε^p_22, ε^p_33, γ^p_23, γ^p_13, γ^p_12) (engineering shears) in columns 0–5, J2's
+equivalent plastic strain ε̄^p in column 6 and the foam's compaction pressure p_s of σ^n in
+column 7.
 
 * **elastic**: the trial stress is the answer.
 * **J2** (:mod:`.constitutive.j2`): q = √(3/2 s:s) with all six components, the same radial return
@@ -16,7 +17,12 @@ equivalent plastic strain ε̄^p in column 6.
   (:func:`.constitutive.foam_overstress._flow`, dimension-free); the crush direction, which
   densifies beyond ε_D (hardening H_t, or lock-up), is x_3, through the plate's thickness (the 2D
   law's component 2); the three normal components are coupled through the elasticity and solved
-  by Gauss–Seidel sweeps as in 2D, the three shears each on its own.
+  by Gauss–Seidel sweeps as in 2D, the three shears each on its own. **Full compaction** as in
+  2D (issue 24, :mod:`.constitutive.foam_overstress`): below the relative volume J_f the
+  compacted cell walls carry p_s = E_c (1/J − 1/J_f) beside the skeleton, σ = σ_skeleton − p_s I,
+  with ln J read from the law's own state, tr σ_skeleton/(3K) + tr ε^p (the trace of the
+  element's strain increments, the assumed dilatation and the enhanced strain included, which is
+  what the stress has seen; rotations keep it).
 
 The 2D laws are not changed: these functions sit beside them.
 """
@@ -28,12 +34,14 @@ import math
 import numba as nb
 
 from .constitutive import FOAM, J2
-from .constitutive.foam_overstress import EPS_D, H_T, IKN, IKNH, IKS, KD, Y, _flow
+from .constitutive.foam_overstress import (EPS_D, H_T, I3K, IJF, IKN, IKNH, IKS, KD, LNJ_F, Y,
+                                           _flow, compaction_energy, compaction_pressure)
 from .constitutive.j2 import CS_Q, H_ISO, KDDT, KI3MH, SIG_Y, _rate_root
-from .constitutive.layout import K_LAM, K_MU
+from .constitutive.layout import E, K_LAM, K_MU
 
-N_HIST3 = 7
+N_HIST3 = 8
 H3_EQ = 6  # ε̄^p of J2
+H3_PS = 7  # the foam's compaction pressure p_s of σ^n (Pa)
 FOAM_ID = FOAM
 CRUSH = 2  # the foam's crush component: σ_33
 
@@ -93,25 +101,49 @@ def j2_return3(t, hist, o, mtab, mcon, k):
 @nb.njit(cache=True, inline="always", error_model="numpy")
 def foam_yields(t, hist, o, mtab, k):
     """Whether a component of the trial stress t (6-tuple) of point row o is beyond its
-    flow stress (σ_c, and through the thickness the densified one)."""
+    flow stress (σ_c, and through the thickness the densified one), or the point is (or comes)
+    below full compaction (its compaction pressure to update)."""
+    if hist[o, H3_PS] != 0.0:
+        return True
     Y0 = mtab[k, Y]
     Y2 = Y0
     if t[2] < 0.0 and -hist[o, CRUSH] > mtab[k, EPS_D]:
         Y2 = Y0 + mtab[k, H_T] * (-hist[o, CRUSH] - mtab[k, EPS_D])
-    return (abs(t[0]) > Y0 or abs(t[1]) > Y0 or abs(t[2]) > Y2 or abs(t[3]) > Y0
-            or abs(t[4]) > Y0 or abs(t[5]) > Y0)
+    if (abs(t[0]) > Y0 or abs(t[1]) > Y0 or abs(t[2]) > Y2 or abs(t[3]) > Y0
+            or abs(t[4]) > Y0 or abs(t[5]) > Y0):
+        return True
+    return log_volume3(t[0], t[1], t[2], hist, o, mtab, k) < mtab[k, LNJ_F]
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def log_volume3(s11, s22, s33, hist, o, mtab, k):
+    """ln J of point row o from its skeleton stress and plastic strains (module docstring)."""
+    return (s11 + s22 + s33) * mtab[k, I3K] + hist[o, 0] + hist[o, 1] + hist[o, 2]
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def compaction3(hist, o, mtab, k):
+    """(p_s, U_s) of a foam point row o: its compaction pressure and the energy that stores per
+    unit initial volume (:func:`.constitutive.foam_overstress.compaction_energy`)."""
+    p = hist[o, H3_PS]
+    return p, compaction_energy(mtab[k, E], mtab[k, LNJ_F], p)
 
 
 @nb.njit(cache=True, error_model="numpy")
 def foam_return3(t, hist, o, mtab, mcon, k):
-    """The foam's implicit over-stress return of the trial stress t (6-tuple) of point row o
-    (module docstring), its history updated in place: (σ (6-tuple), w_p, w_v) per unit volume."""
+    """The foam's implicit over-stress return of the trial stress t (6-tuple, the total stress
+    σ = σ_skeleton − p_s I) of point row o (module docstring), its history updated in place:
+    (σ (6-tuple), w_p, w_v) per unit volume. The skeleton's trial stress is t + p_s^n; it flows,
+    and p_s^{n+1} of the state's ln J (which the return leaves unchanged) is subtracted and
+    stored; the plastic work is the skeleton's."""
     if not foam_yields(t, hist, o, mtab, k):
         return t, 0.0, 0.0
     Y0 = mtab[k, Y]
     epsD = mtab[k, EPS_D]
     H = mtab[k, H_T]
-    t0, t1, t2 = t[0], t[1], t[2]
+    ps0 = hist[o, H3_PS]
+    t0, t1, t2 = t[0] + ps0, t[1] + ps0, t[2] + ps0
+    lnj = log_volume3(t0, t1, t2, hist, o, mtab, k)
     lam = mcon[k, K_LAM]
     mu = mcon[k, K_MU]
     kd = mcon[k, KD]
@@ -148,6 +180,10 @@ def foam_return3(t, hist, o, mtab, mcon, k):
     hist[o, 5] += g5
     wp = s[0] * p0 + s[1] * p1 + s[2] * p2 + s[3] * g3 + s[4] * g4 + s[5] * g5
     wv = kd * (p0 * p0 + p1 * p1 + p2 * p2 + g3 * g3 + g4 * g4 + g5 * g5)
+    if lnj < mtab[k, LNJ_F] or ps0 != 0.0:
+        ps = compaction_pressure(mtab[k, E], mcon[k, IJF], lnj)
+        hist[o, H3_PS] = ps
+        s = (s[0] - ps, s[1] - ps, s[2] - ps, s[3], s[4], s[5])
     return s, wp, wv
 
 

@@ -33,7 +33,7 @@ from . import materials as M
 from .constitutive.layout import E, KIND, NU, RHO
 from .hex import (BLOCK, DT_FACTOR, ETA_N, FACES, G, N_T, N_W, XI_N, ZETA_N, coef, hex_elements,
                   inverse_at)
-from .laws3d import FOAM_ID, N_HIST3
+from .laws3d import FOAM_ID, N_HIST3, compaction3
 from .mesh3d import Mesh3D
 
 # accumulator slots (state.acc)
@@ -147,32 +147,40 @@ def node_comp(x, v, back, hexes, h, d):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def energy_density3(s, o, E_, nu):
-    """2 × the stored energy per unit volume σ:C^{−1}:σ of row o of ``s`` (isotropic)."""
-    a, b, c = s[o, 0], s[o, 1], s[o, 2]
+def energy_density3(s, o, E_, nu, ps):
+    """2 × the stored energy per unit volume σ_s:C^{−1}:σ_s of row o of ``s`` (isotropic), of
+    the skeleton's stress σ_s = σ + p_s I (p_s: a fully compacted foam's pressure, else 0)."""
+    a, b, c = s[o, 0] + ps, s[o, 1] + ps, s[o, 2] + ps
     w = (a * a + b * b + c * c - 2.0 * nu * (a * b + b * c + a * c)) / E_
     return w + 2.0 * (1.0 + nu) * (s[o, 3] ** 2 + s[o, 4] ** 2 + s[o, 5] ** 2) / E_
 
 
 @nb.njit(cache=True, error_model="numpy")
-def hex_energy(x, v, hexes, mat, mtab, sig, dt, h):
-    """½ Σ_g V_g σ^n:C^{−1}:σ^n of hex h on x^n = x^{n+1} − dt v (not inlined: numba's parallel
-    analysis stays out of its tuples)."""
+def hex_energy(x, v, hexes, mat, mtab, sig, hist, vol0, dt, h):
+    """½ Σ_g V_g σ_s^n:C^{−1}:σ_s^n of hex h on x^n = x^{n+1} − dt v, plus Σ_g U_s V_0,g of a
+    fully compacted foam (laws3d.compaction3; not inlined: numba's parallel analysis stays out
+    of its tuples)."""
     N = (node_comp(x, v, dt, hexes, h, 0), node_comp(x, v, dt, hexes, h, 1),
          node_comp(x, v, dt, hexes, h, 2))
     k = mat[h]
+    foam = int(mtab[k, KIND]) == FOAM_ID
     ee = 0.0
     for g in range(8):
+        o = 8 * h + g
+        ps = 0.0
+        us = 0.0
+        if foam:
+            ps, us = compaction3(hist, o, mtab, k)
         det = inverse_at(N, G * XI_N[g], G * ETA_N[g], G * ZETA_N[g])[0]
-        ee += 0.5 * det * energy_density3(sig, 8 * h + g, mtab[k, E], mtab[k, NU])
+        ee += 0.5 * det * energy_density3(sig, o, mtab[k, E], mtab[k, NU], ps) + us * vol0[o]
     return ee
 
 
 @nb.njit(cache=True, parallel=True)
-def elastic_energies(x, v, hexes, mat, mtab, sig, EE, dt):
+def elastic_energies(x, v, hexes, mat, mtab, sig, hist, vol0, EE, dt):
     """EE[h] = :func:`hex_energy` of every hex."""
     for h in nb.prange(hexes.shape[0]):
-        EE[h] = hex_energy(x, v, hexes, mat, mtab, sig, dt, h)
+        EE[h] = hex_energy(x, v, hexes, mat, mtab, sig, hist, vol0, dt, h)
 
 
 @nb.njit(cache=True)
@@ -188,7 +196,9 @@ def point_volumes(x, hexes, out):
 @nb.njit(cache=True)
 def hex_critical_dt(x, hexes, mat, mtab, vol0, foam_strain):
     """min over hexes of DT_FACTOR · V/(largest face area)/c_p on ``x`` (V: Σ_g V_g), the density
-    ρ_0 V_0/V; hexes of a law that crushes are taken compressed by ``foam_strain``."""
+    ρ_0 V_0/V; hexes of a law that crushes are taken compressed by ``foam_strain``, and a foam
+    hex beyond its full compaction (J = V/V_0 < J_f) adds its compaction pressure's tangent
+    E_c/J to the constrained modulus (as the 2D cst_critical_dt)."""
     nh = hexes.shape[0]
     vols = np.empty(8 * nh)
     point_volumes(x, hexes, vols)
@@ -209,6 +219,11 @@ def hex_critical_dt(x, hexes, mat, mtab, vol0, foam_strain):
         nu = mtab[k, NU]
         rho = mtab[k, RHO] * V0 / V
         cp = math.sqrt(E_ * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu) * rho))
+        lk = int(mtab[k, KIND])
+        if C.crushes(lk):
+            extra = C.compaction_tangent(lk, mtab, k, V / V0)
+            if extra > 0.0:
+                cp = math.sqrt(cp * cp + extra / rho)
         dte = DT_FACTOR * V / amax / cp
         if int(mtab[k, KIND]) == FOAM_ID and foam_strain > 0.0:
             dte *= math.sqrt(1.0 - foam_strain)
@@ -315,7 +330,8 @@ def update_elements(fs, fm, mcon, law, scr, dt, last):
     """The element loop and the force gather; books the dissipation (in hex order). 1 on an
     inverted hex (its index in acc[A_BAD])."""
     if last:  # before σ is updated
-        elastic_energies(fs.x, fs.v, fm.hexes, fm.mat, fm.mtab, fs.sig, scr.EE, dt)
+        elastic_energies(fs.x, fs.v, fm.hexes, fm.mat, fm.mtab, fs.sig, fs.hist, fs.vol0,
+                         scr.EE, dt)
     bad = hex_elements(fs.x, fs.v, fm.hexes, fm.mat, fm.mtab, mcon, law, fs.sig, fs.hist, scr,
                        dt)
     acc = fs.acc
@@ -547,11 +563,9 @@ def step(model: FE3Model, state: FE3State, dt: float, f_ext: np.ndarray | None =
                               f"{c[2]:.6g}) m, t = {state.t:.6g} s (dt = {dt:.3g} s)")
             err.element, err.law = bad, None
             if int(model.mtab[int(model.mesh.mat[bad]), M.KIND]) == M.FOAM:
-                # the 3D foam has no full compaction yet (the 2D law has: docs/theory/fe.md)
-                err.hint = ("likely cause: a core hex crushed through its densified state (the "
-                            "3D foam law has no full compaction yet): a stiffer densified core "
-                            "(target.hardening_modulus), a thicker core (target.core_thickness) "
-                            "or a milder load")
+                err.hint = ("likely cause: a core hex distorted or crushed past what the step "
+                            "resolves: a smaller run.dt_fraction, a finer core mesh, a thicker "
+                            "core (target.core_thickness) or a milder load")
             raise err
         raise BlowUpError(f"FE solution is NaN/inf at node {-bad - 2}, t = {state.t:.6g} s")
 
