@@ -129,3 +129,36 @@ def test_a_struck_soft_core_stops_the_face_at_the_volume_its_energy_says():
     assert en["plastic"] == pytest.approx(SC * (1 - jmin) * H ** 3, rel=0.02)
     total = en["kinetic"] + en["elastic"] + en["plastic"] + en["viscous"]
     assert total == pytest.approx(ke0, rel=2e-3)  # nothing external: the energy is kept
+
+
+def test_a_core_hex_crushed_into_a_wedge_resists_at_its_most_compacted_points():
+    # one edge of the top driven to 3 % of the height, the opposite edge to 50 %: the points by
+    # the low edge reach J_g ≈ 0.13 < J_f while the hex's mean (and its thickness line's) J is
+    # 0.27 > J_f. The foam hex's points keep their own dilatation, so their compaction pressure
+    # is that of their own volume (a line's dilatation would see 0.27 and none: the inverted
+    # corner of clamped-sandwich-3d)
+    model, st = _column([_foam()])
+    f_ext = np.zeros_like(st.x)
+    a, b, T = 0.97, 0.5, 5e-4  # the edges' travel (of H) and its time
+    va, vb = a * H / T, b * H / T
+    t = 0.0
+    while t < T - 1e-12:
+        dt = min(0.5 * S3.stable_dt(model, st, compressed=False), (T - t) / 20)
+        for _ in range(20):
+            st.v[4:6, 2], st.v[6:8, 2] = -va, -vb  # nodes 4, 5: η = −1; 6, 7: η = +1
+            f_ext[4:, 2] = st.f_int[4:, 2]
+            S3.step(model, st, dt, f_ext)
+        t += 20 * dt
+    vol = np.empty(8)
+    S3.point_volumes(st.x, model.mesh.hexes, vol)
+    Jg = vol / st.vol0
+    assert Jg.min() == pytest.approx((1 - a) + (a - b) * (1 - G3) / 2, rel=1e-3)
+    assert Jg.sum() / 8 > 1.5 * J_F  # the hex as a whole is not compacted
+    low = Jg < J_F
+    assert low.sum() == 4  # the four points by the low edge
+    ps = EC * (1.0 / Jg - 1.0 / J_F)
+    assert st.hist[low, H3_PS] == pytest.approx(ps[low], rel=0.03)
+    assert np.all(st.hist[~low, H3_PS] == 0.0)
+
+
+G3 = 1.0 / math.sqrt(3.0)

@@ -24,18 +24,27 @@ rigid motion at any point. At Gauss point g the element uses
   free, tests/test_fe3d_element.py);
 * D = J_g^{−T} d̄ J_g^{−1} in Cartesian axes, its dilatation replaced by that on the element's
   thickness line, D̄ = dev D + ⅓ tr D(0, 0, ζ_g) I (no in-plane volumetric constraint, the
-  through-thickness variation of a bending strain kept);
+  through-thickness variation of a bending strain kept) — for the plastically incompressible
+  laws (elastic, J2). A **foam** hex takes each point's own dilatation instead,
+  D̄ = dev D + ⅓ tr L_g I with tr L_g = g^a · v_a at the point (d ln J_g/dt exactly; its flow changes
+  volume, so there is no volumetric locking to avoid, and a point's volume is then resisted by
+  its own pressure: a crushed core sheared into a wedge cannot take one corner's volume to zero
+  while the line's stays positive, as it did with the line's — clamped-sandwich-3d). The
+  choice is the per-hex weight w (1: the line's, 0: the point's) in the gathered table; a foam
+  hex has no enhanced strain either (below), so that each point's strain is a displacement's
+  and the trace its law integrates is its own ln J_g (the full compaction's measure, laws3d);
 * an enhanced thickness strain Δα ζ n⊗n (n the thickness direction g_ζ/|g_ζ|), one parameter per
   hex set each step so that the trial stresses satisfy Σ_g ζ_g V_g σ_nn = 0 (the orthogonality of
   enhanced assumed strains, Simo & Rifai 1990, solved explicitly with the elastic stiffness): a
   trilinear u_3 has no ζ² term, so without it the thickness strain cannot follow the Poisson (or
   plastic, isochoric) contraction of bending, which then locks (+2.7 % on the frequency of
-  2 rows elastic, far more in a plastic hinge).
+  2 rows elastic, far more in a plastic hinge). Faces only (w = 1): a foam core is not thin
+  in bending and its flow is not isochoric.
 
 The rate form is the 2D loop's: L on the mid-step configuration x − (dt/2) v, each point's stress
 rotated by the Hughes–Winget increment of the centre's spin (objective), the isotropic elastic
 predictor with D̄ dt, the law at each point (laws3d.py), the forces on x^{n+1} from the power
-Σ_g V_g (dev σ_g : D̄_g + p_g tr D_c), V_g = det J_g.
+Σ_g V_g (dev σ_g : D̄_g + p_g tr D_c), V_g = det J_g, tr D_c on the line (w = 1) or tr L_g (w = 0).
 
 Stress rows: (σ11, σ22, σ33, σ23, σ13, σ12); plastic strains likewise with engineering shears.
 
@@ -56,8 +65,11 @@ import llvmlite.binding as llvm
 import numba as nb
 import numpy as np
 
+from .constitutive import FOAM
 from .constitutive.layout import K_LAM, K_MU
 from .laws3d import law_block
+from .tensor3 import (dot, inverse, plus, rotate, rotation, scale, to_cartesian,  # noqa: F401
+                      to_contravariant)
 
 # SIMD lanes need LLVM's loop vectorizer to check at run time that the passes' arrays do not
 # overlap: more segments than its default limits (fe/quad.py) and more loads to merge (100).
@@ -73,11 +85,13 @@ ZETA_N = (-1.0, -1.0, -1.0, -1.0, 1.0, 1.0, 1.0, 1.0)
 N_SIG = 6
 # The element loop's block tables (HexScratch): row r of the block's hex j at r BLOCK + j.
 # The gathered W: x_d of node i in row 8d + i, v_d in 24 + 8d + i, σ^n of point g in S_ROW + 6g …,
-# λ and μ in LAM_ROW, LAM_ROW + 1; T: point g's stress in rows 6g …, its volume in VOL_ROW + g.
+# λ and μ in LAM_ROW, LAM_ROW + 1, the dilatation's weight w in DIL_ROW (module docstring); T: point
+# g's stress in rows 6g …, its volume in VOL_ROW + g.
 BLOCK = 32  # hexes per block of the element loop
 S_ROW = 48
 LAM_ROW = 96
-N_W = 98
+DIL_ROW = 98
+N_W = 99
 VOL_ROW = 48
 N_T = 56
 DT_FACTOR = 0.9  # of the characteristic length V / (largest face area)
@@ -197,111 +211,11 @@ def power(P, a, xi, eta, zeta, t):
             add_zeta(pz, eta, xi, fs, t[2]))
 
 
-@nb.njit(cache=True, inline="always")
-def scale(a, v):
-    return (a * v[0], a * v[1], a * v[2])
-
-
-@nb.njit(cache=True, inline="always")
-def dot(a, b):
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-
-
-@nb.njit(cache=True, inline="always", error_model="numpy")
-def inverse(g0, g1, g2):
-    """det J and the rows of J^{−1} (J's columns g0, g1, g2): row a of J^{−1} is the
-    contravariant base vector g^a = (g_b × g_c)/det."""
-    c0 = (g1[1] * g2[2] - g1[2] * g2[1], g1[2] * g2[0] - g1[0] * g2[2],
-          g1[0] * g2[1] - g1[1] * g2[0])
-    c1 = (g2[1] * g0[2] - g2[2] * g0[1], g2[2] * g0[0] - g2[0] * g0[2],
-          g2[0] * g0[1] - g2[1] * g0[0])
-    c2 = (g0[1] * g1[2] - g0[2] * g1[1], g0[2] * g1[0] - g0[0] * g1[2],
-          g0[0] * g1[1] - g0[1] * g1[0])
-    det = dot(g0, c0)
-    inv = 1.0 / det
-    return (det, (c0[0] * inv, c0[1] * inv, c0[2] * inv), (c1[0] * inv, c1[1] * inv, c1[2] * inv),
-            (c2[0] * inv, c2[1] * inv, c2[2] * inv))
-
-
 @nb.njit(cache=True, inline="always", error_model="numpy")
 def inverse_at(F, xi, eta, zeta):
     """:func:`inverse` of the Jacobian of F at (ξ, η, ζ)."""
     g0, g1, g2 = jac(F, xi, eta, zeta)
     return inverse(g0, g1, g2)
-
-
-@nb.njit(cache=True, inline="always", error_model="numpy")
-def to_cartesian(r0, r1, r2, d00, d11, d22, d12, d02, d01):
-    """D = J^{−T} d J^{−1}: D_ij = Σ_ab r_a,i d_ab r_b,j with r_a the rows of J^{−1}; returns
-    (D11, D22, D33, D23, D13, D12)."""
-    # M = d J^{-1}: row a of M = Σ_b d_ab r_b
-    m0 = (d00 * r0[0] + d01 * r1[0] + d02 * r2[0], d00 * r0[1] + d01 * r1[1] + d02 * r2[1],
-          d00 * r0[2] + d01 * r1[2] + d02 * r2[2])
-    m1 = (d01 * r0[0] + d11 * r1[0] + d12 * r2[0], d01 * r0[1] + d11 * r1[1] + d12 * r2[1],
-          d01 * r0[2] + d11 * r1[2] + d12 * r2[2])
-    m2 = (d02 * r0[0] + d12 * r1[0] + d22 * r2[0], d02 * r0[1] + d12 * r1[1] + d22 * r2[1],
-          d02 * r0[2] + d12 * r1[2] + d22 * r2[2])
-    # D_ij = Σ_a r_a,i m_a,j
-    D11 = r0[0] * m0[0] + r1[0] * m1[0] + r2[0] * m2[0]
-    D22 = r0[1] * m0[1] + r1[1] * m1[1] + r2[1] * m2[1]
-    D33 = r0[2] * m0[2] + r1[2] * m1[2] + r2[2] * m2[2]
-    D23 = r0[1] * m0[2] + r1[1] * m1[2] + r2[1] * m2[2]
-    D13 = r0[0] * m0[2] + r1[0] * m1[2] + r2[0] * m2[2]
-    D12 = r0[0] * m0[1] + r1[0] * m1[1] + r2[0] * m2[1]
-    return D11, D22, D33, D23, D13, D12
-
-
-@nb.njit(cache=True, inline="always", error_model="numpy")
-def to_contravariant(r0, r1, r2, s11, s22, s33, s23, s13, s12):
-    """S = J^{−1} s J^{−T}: S^{ab} = r_a · s r_b; returns (S00, S11, S22, S12, S02, S01)."""
-    t0 = (s11 * r0[0] + s12 * r0[1] + s13 * r0[2], s12 * r0[0] + s22 * r0[1] + s23 * r0[2],
-          s13 * r0[0] + s23 * r0[1] + s33 * r0[2])
-    t1 = (s11 * r1[0] + s12 * r1[1] + s13 * r1[2], s12 * r1[0] + s22 * r1[1] + s23 * r1[2],
-          s13 * r1[0] + s23 * r1[1] + s33 * r1[2])
-    t2 = (s11 * r2[0] + s12 * r2[1] + s13 * r2[2], s12 * r2[0] + s22 * r2[1] + s23 * r2[2],
-          s13 * r2[0] + s23 * r2[1] + s33 * r2[2])
-    return dot(r0, t0), dot(r1, t1), dot(r2, t2), dot(r1, t2), dot(r0, t2), dot(r0, t1)
-
-
-@nb.njit(cache=True, inline="always", error_model="numpy")
-def rotation(dt, L):
-    """R = (I − A)^{−1}(I + A), A = ½ dt W, W = skw L (Hughes–Winget): I + 2(A + A²)/(1 + |w|²),
-    w A's axial vector. L row-major (9,)."""
-    w0 = 0.25 * dt * (L[7] - L[5])  # A_32 = ½dt W_32, W_32 = ½(L_32 − L_23)
-    w1 = 0.25 * dt * (L[2] - L[6])  # A_13
-    w2 = 0.25 * dt * (L[3] - L[1])  # A_21
-    f = 2.0 / (1.0 + w0 * w0 + w1 * w1 + w2 * w2)
-    # A = [[0, −w2, w1], [w2, 0, −w0], [−w1, w0, 0]]; A² = w wᵀ − |w|² I
-    n2 = w0 * w0 + w1 * w1 + w2 * w2
-    R00 = 1.0 + f * (w0 * w0 - n2)
-    R11 = 1.0 + f * (w1 * w1 - n2)
-    R22 = 1.0 + f * (w2 * w2 - n2)
-    R01 = f * (-w2 + w0 * w1)
-    R10 = f * (w2 + w0 * w1)
-    R02 = f * (w1 + w0 * w2)
-    R20 = f * (-w1 + w0 * w2)
-    R12 = f * (-w0 + w1 * w2)
-    R21 = f * (w0 + w1 * w2)
-    return (R00, R01, R02, R10, R11, R12, R20, R21, R22)
-
-
-@nb.njit(cache=True, inline="always")
-def rotate(R, s11, s22, s33, s23, s13, s12):
-    """R σ Rᵀ of a symmetric stress (Voigt order of the module)."""
-    R00, R01, R02, R10, R11, R12, R20, R21, R22 = R
-    # T = R σ
-    T00 = R00 * s11 + R01 * s12 + R02 * s13
-    T01 = R00 * s12 + R01 * s22 + R02 * s23
-    T02 = R00 * s13 + R01 * s23 + R02 * s33
-    T10 = R10 * s11 + R11 * s12 + R12 * s13
-    T11 = R10 * s12 + R11 * s22 + R12 * s23
-    T12 = R10 * s13 + R11 * s23 + R12 * s33
-    T20 = R20 * s11 + R21 * s12 + R22 * s13
-    T21 = R20 * s12 + R21 * s22 + R22 * s23
-    T22 = R20 * s13 + R21 * s23 + R22 * s33
-    return (T00 * R00 + T01 * R01 + T02 * R02, T10 * R10 + T11 * R11 + T12 * R12,
-            T20 * R20 + T21 * R21 + T22 * R22, T10 * R20 + T11 * R21 + T12 * R22,
-            T00 * R20 + T01 * R21 + T02 * R22, T00 * R10 + T01 * R11 + T02 * R12)
 
 
 @nb.njit(cache=True, inline="always")
@@ -348,10 +262,11 @@ def trial_point(F, X, h, g, q, xi, eta, zeta, s):
     """Gauss point g (ξ, η, ζ)'s trial stress (rotated σ^n, block rows S_ROW + 6g …, plus the
     elastic predictor with D̄ dt) before the enhanced strain, its mid-step volume
     ½(det J^{n+½} + det J^{n+1}) and whether both are positive. F = (M, V, N) the fields,
-    q = (R, λ, μ, dt), s = (d_ξη, d_ξζ, d_ηζ at their sampling points, ⅓ the line's dilatation)."""
+    q = (R, λ, μ, dt), s = (d_ξη, d_ξζ, d_ηζ at their sampling points, ⅓ the line's dilatation,
+    the weight w of the line's dilatation against the point's own)."""
     M, V, N = F
     R, lam, mu, dt = q
-    dxe, dxz, dez, dil3 = s
+    dxe, dxz, dez, dil3, w = s
     g0, g1, g2 = jac(M, xi, eta, zeta)
     v0 = d_xi(V, eta, zeta)
     v1 = d_eta(V, xi, zeta)
@@ -360,9 +275,11 @@ def trial_point(F, X, h, g, q, xi, eta, zeta, s):
     D11, D22, D33, D23, D13, D12 = to_cartesian(r0, r1, r2, dot(v0, g0), dot(v1, g1),
                                                 dot(v2, g2), dez, dxz, dxe)
     tr3 = (D11 + D22 + D33) / 3.0
-    e11 = (D11 - tr3 + dil3) * dt
-    e22 = (D22 - tr3 + dil3) * dt
-    e33 = (D33 - tr3 + dil3) * dt
+    # the line's dilatation (w = 1: dil3 to the bit) or the point's own, tr L = g^a · v_a (w = 0)
+    dil = w * dil3 + (1.0 - w) * ((dot(r0, v0) + dot(r1, v1) + dot(r2, v2)) / 3.0)
+    e11 = (D11 - tr3 + dil) * dt
+    e22 = (D22 - tr3 + dil) * dt
+    e33 = (D33 - tr3 + dil) * dt
     r = S_ROW + 6 * g
     s11, s22, s33, s23, s13, s12 = rotate(R, at(X, r, h), at(X, r + 1, h), at(X, r + 2, h),
                                           at(X, r + 3, h), at(X, r + 4, h), at(X, r + 5, h))
@@ -408,6 +325,7 @@ def trial_block(X, T, OK, dt, n):
         M, V, N = fields(X, h, 0.5 * dt)
         lam = at(X, LAM_ROW, h)
         mu = at(X, LAM_ROW + 1, h)
+        w = at(X, DIL_ROW, h)
         L, detc = centre_gradient(M, V)
         dil3m = line_dilatation(M, V, -G) / 3.0
         dil3p = line_dilatation(M, V, G) / 3.0
@@ -421,14 +339,14 @@ def trial_block(X, T, OK, dt, n):
         d12p = cov(M, V, 1, 2, G, 0.0, 0.0)
         F = (M, V, N)
         q = (R, lam, mu, dt)
-        t0, w0, k0 = trial_point(F, X, h, 0, q, -G, -G, -G, (d01m, d02m, d12m, dil3m))
-        t1, w1, k1 = trial_point(F, X, h, 1, q, G, -G, -G, (d01m, d02m, d12p, dil3m))
-        t2, w2, k2 = trial_point(F, X, h, 2, q, G, G, -G, (d01m, d02p, d12p, dil3m))
-        t3, w3, k3 = trial_point(F, X, h, 3, q, -G, G, -G, (d01m, d02p, d12m, dil3m))
-        t4, w4, k4 = trial_point(F, X, h, 4, q, -G, -G, G, (d01p, d02m, d12m, dil3p))
-        t5, w5, k5 = trial_point(F, X, h, 5, q, G, -G, G, (d01p, d02m, d12p, dil3p))
-        t6, w6, k6 = trial_point(F, X, h, 6, q, G, G, G, (d01p, d02p, d12p, dil3p))
-        t7, w7, k7 = trial_point(F, X, h, 7, q, -G, G, G, (d01p, d02p, d12m, dil3p))
+        t0, w0, k0 = trial_point(F, X, h, 0, q, -G, -G, -G, (d01m, d02m, d12m, dil3m, w))
+        t1, w1, k1 = trial_point(F, X, h, 1, q, G, -G, -G, (d01m, d02m, d12p, dil3m, w))
+        t2, w2, k2 = trial_point(F, X, h, 2, q, G, G, -G, (d01m, d02p, d12p, dil3m, w))
+        t3, w3, k3 = trial_point(F, X, h, 3, q, -G, G, -G, (d01m, d02p, d12m, dil3m, w))
+        t4, w4, k4 = trial_point(F, X, h, 4, q, -G, -G, G, (d01p, d02m, d12m, dil3p, w))
+        t5, w5, k5 = trial_point(F, X, h, 5, q, G, -G, G, (d01p, d02m, d12p, dil3p, w))
+        t6, w6, k6 = trial_point(F, X, h, 6, q, G, G, G, (d01p, d02p, d12p, dil3p, w))
+        t7, w7, k7 = trial_point(F, X, h, 7, q, -G, G, G, (d01p, d02p, d12m, dil3p, w))
         OK[np.uint64(h)] = (detc > 0.0) & k0 & k1 & k2 & k3 & k4 & k5 & k6 & k7
         # the enhanced thickness strain
         n0, n1, n2 = d_zeta(M, 0.0, 0.0)
@@ -447,7 +365,7 @@ def trial_block(X, T, OK, dt, n):
         s1 += G * w7 * snn(t7, n0, n1, n2)
         s2 = 0.0 + zz * w0 + zz * w1 + zz * w2 + zz * w3 + G * G * w4 + G * G * w5
         s2 += G * G * w6 + G * G * w7
-        da = -s1 / (s2 * (lam + 2.0 * mu))
+        da = w * (-s1 / (s2 * (lam + 2.0 * mu)))  # none in a foam hex (w = 0)
         e = (lam, mu, n0, n1, n2)
         store_enhanced(T, h, 0, t0, w0, da * -G, e)
         store_enhanced(T, h, 1, t1, w1, da * -G, e)
@@ -460,9 +378,11 @@ def trial_block(X, T, OK, dt, n):
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
-def force_point(P, N, T, h, g, xi, eta, zeta):
+def force_point(P, N, T, h, g, xi, eta, zeta, w):
     """Point g's normal power terms S^{aa} det g_a · v_a added to P; its p det and its
-    S^{ξη} det, S^{ξζ} det, S^{ηζ} det (for the lines and the shears)."""
+    S^{ξη} det, S^{ξζ} det, S^{ηζ} det (for the lines and the shears). The pressure p works on
+    the line's dilatation (w = 1: returned, for :func:`pressure_power`) or on the point's own,
+    p det g^a · v_a (w = 0: added here, and 0 returned)."""
     g0, g1, g2 = jac(N, xi, eta, zeta)
     det, r0, r1, r2 = inverse(g0, g1, g2)
     r = 6 * g
@@ -471,10 +391,11 @@ def force_point(P, N, T, h, g, xi, eta, zeta):
     t3, t4, t5 = at(T, r + 3, h), at(T, r + 4, h), at(T, r + 5, h)
     S00, S11, S22, S12, S02, S01 = to_contravariant(r0, r1, r2, t0 - p, t1 - p, t2 - p, t3, t4,
                                                     t5)
-    P = power(P, 0, xi, eta, zeta, scale(S00 * det, g0))
-    P = power(P, 1, xi, eta, zeta, scale(S11 * det, g1))
-    P = power(P, 2, xi, eta, zeta, scale(S22 * det, g2))
-    return P, p * det, S01 * det, S02 * det, S12 * det
+    pw = (1.0 - w) * p * det  # 0 for w = 1: a + 0 = a, the sums' bits unchanged
+    P = power(P, 0, xi, eta, zeta, plus(scale(S00 * det, g0), scale(pw, r0)))
+    P = power(P, 1, xi, eta, zeta, plus(scale(S11 * det, g1), scale(pw, r1)))
+    P = power(P, 2, xi, eta, zeta, plus(scale(S22 * det, g2), scale(pw, r2)))
+    return P, w * p * det, S01 * det, S02 * det, S12 * det
 
 
 @nb.njit(cache=True, inline="always")
@@ -521,14 +442,15 @@ def forces_block(X, T, FH, n):
     for h in range(n):
         N = (comp(X, h, 0, 0.0, 24), comp(X, h, 8, 0.0, 32), comp(X, h, 16, 0.0, 40))
         P = (z, z, z)
-        P, q0, a0, b0, c0 = force_point(P, N, T, h, 0, -G, -G, -G)
-        P, q1, a1, b1, c1 = force_point(P, N, T, h, 1, G, -G, -G)
-        P, q2, a2, b2, c2 = force_point(P, N, T, h, 2, G, G, -G)
-        P, q3, a3, b3, c3 = force_point(P, N, T, h, 3, -G, G, -G)
-        P, q4, a4, b4, c4 = force_point(P, N, T, h, 4, -G, -G, G)
-        P, q5, a5, b5, c5 = force_point(P, N, T, h, 5, G, -G, G)
-        P, q6, a6, b6, c6 = force_point(P, N, T, h, 6, G, G, G)
-        P, q7, a7, b7, c7 = force_point(P, N, T, h, 7, -G, G, G)
+        w = at(X, DIL_ROW, h)
+        P, q0, a0, b0, c0 = force_point(P, N, T, h, 0, -G, -G, -G, w)
+        P, q1, a1, b1, c1 = force_point(P, N, T, h, 1, G, -G, -G, w)
+        P, q2, a2, b2, c2 = force_point(P, N, T, h, 2, G, G, -G, w)
+        P, q3, a3, b3, c3 = force_point(P, N, T, h, 3, -G, G, -G, w)
+        P, q4, a4, b4, c4 = force_point(P, N, T, h, 4, -G, -G, G, w)
+        P, q5, a5, b5, c5 = force_point(P, N, T, h, 5, G, -G, G, w)
+        P, q6, a6, b6, c6 = force_point(P, N, T, h, 6, G, G, G, w)
+        P, q7, a7, b7, c7 = force_point(P, N, T, h, 7, -G, G, G, w)
         # the shears at their sampling points: S^{ab} (v_a·g_b + v_b·g_a)
         P = shear_power(P, N, 0, 1, 0.0, 0.0, -G, 0.0 + a0 + a1 + a2 + a3)
         P = shear_power(P, N, 0, 1, 0.0, 0.0, G, 0.0 + a4 + a5 + a6 + a7)
@@ -550,8 +472,9 @@ def forces_block(X, T, FH, n):
 
 
 @nb.njit(cache=True)
-def gather_block(x, v, sig, hexes, mat, mcon, X, h0, n):
-    """Block table X of hexes h0 … h0 + n − 1: their nodes' x and v, σ^n, λ and μ."""
+def gather_block(x, v, sig, hexes, mat, mcon, law, X, h0, n):
+    """Block table X of hexes h0 … h0 + n − 1: their nodes' x and v, σ^n, λ and μ, and the
+    dilatation's weight w (0 for the foam: module docstring)."""
     for j in range(n):
         h = h0 + j
         for i in range(8):
@@ -565,6 +488,7 @@ def gather_block(x, v, sig, hexes, mat, mcon, X, h0, n):
         k = mat[h]
         X[LAM_ROW * BLOCK + j] = mcon[k, K_LAM]
         X[(LAM_ROW + 1) * BLOCK + j] = mcon[k, K_MU]
+        X[DIL_ROW * BLOCK + j] = 0.0 if law[k] == FOAM else 1.0
 
 
 @nb.njit(cache=True, parallel=True, error_model="numpy")
@@ -581,7 +505,7 @@ def hex_elements(x, v, hexes, mat, mtab, mcon, law, sig, hist, scr, dt):
         X = scr.W[b]
         T = scr.T[b]
         OK = scr.OK[b]
-        gather_block(x, v, sig, hexes, mat, mcon, X, h0, n)
+        gather_block(x, v, sig, hexes, mat, mcon, law, X, h0, n)
         trial_block(X, T, OK, dt, n)
         law_block(T, OK, sig, hist, mat, law, mtab, mcon, scr.DP, scr.DV, h0, n, BLOCK, VOL_ROW)
         forces_block(X, T, scr.FH[b], n)

@@ -210,9 +210,11 @@ def hex_critical_dt(x, hexes, mat, mtab, vol0, foam_strain):
             amax = max(amax, face_area(x, hexes, h, f))
         V = 0.0
         V0 = 0.0
+        Jg = 1e300
         for g in range(8):
             V += vols[8 * h + g]
             V0 += vol0[8 * h + g]
+            Jg = min(Jg, vols[8 * h + g] / vol0[8 * h + g])
         if V <= 0.0:
             return 0.0
         k = mat[h]
@@ -222,7 +224,7 @@ def hex_critical_dt(x, hexes, mat, mtab, vol0, foam_strain):
         cp = math.sqrt(E_ * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu) * rho))
         lk = int(mtab[k, KIND])
         if C.crushes(lk):
-            extra = C.compaction_tangent(lk, mtab, k, V / V0)
+            extra = C.compaction_tangent(lk, mtab, k, Jg)  # its most compacted point's
             if extra > 0.0:
                 cp = math.sqrt(cp * cp + extra / rho)
         dte = DT_FACTOR * V / amax / cp
