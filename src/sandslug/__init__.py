@@ -2,8 +2,8 @@
 
 from pathlib import Path as _Path
 
-from ._numba_cache import drop_stale_numba_cache as _drop
+from ._numba_cache import use_versioned_cache as _versioned_cache
 
 __version__ = "0.1.0"
 
-_drop(_Path(__file__).parent)
+_versioned_cache(_Path(__file__).parent)
