@@ -157,15 +157,26 @@ class FEStepper:
         return {"dt": float(self.dt), "n_steps": int(self.fe.n_steps)}
 
 
+SHRINK_AT = 0.8  # of the present stable step: the pulse's step shrinks beyond it
+
+
 class PulseStepper(FEStepper):
     """The pulse load on an FE structure as a :class:`sandslug.driver.Stepper`.
 
     p_0 on the top face for the steps [n dt, (n + 1) dt] inside the pulse, the fraction of the
     step that is inside it for the step that straddles its end, then nothing.
+
+    The step is ``run.fe_safety`` × the stable step of the core crushed to ε_D + 0.05; where the
+    structure as it is at a sample has brought the step within :data:`SHRINK_AT` of its stable
+    step (a fully compacted core stiffens: E_c/J), the step shrinks to ``fe_safety`` × that from
+    there on, the load then applied by time (the impulse
+    p_0 τ exactly as before). A given ``run.dt`` is kept; the summary's ``dt_fe_stable_min_seen``
+    says what the run met.
     """
 
-    # the last sample's time, applied and transmitted impulses; the least stable dt seen
-    EXTRA = ("last_t", "last_I_f", "last_I_t", "dt_stable_min")
+    # the last sample's time, applied and transmitted impulses; the least stable dt seen; the
+    # step now and whether it has shrunk (1.0) since the start
+    EXTRA = ("last_t", "last_I_f", "last_I_t", "dt_stable_min", "dt", "adapted")
 
     def __init__(self, spec, model: S.FEModel, profile=None):
         sand = spec.sand
@@ -173,6 +184,9 @@ class PulseStepper(FEStepper):
         self.model = model
         self.fe = S.init_state(model)
         self.dt, self.lim = resolve_dt(spec, model)
+        self.fe_safety = spec.run.fe_safety
+        self.fixed_dt = spec.run.dt is not None
+        self.adapted = 0.0
         self.W = model.mesh.width
         self.tau = sand.pulse_duration
         self.f_on = sand.p0 * pressure_weights(model.mesh, profile)
@@ -185,7 +199,16 @@ class PulseStepper(FEStepper):
         n = max(1, min(n_max, int(math.ceil((t_stop - self.fe.t) / self.dt - 1e-9))))
         while n > 0:
             k = self.fe.n_steps
-            if k < self.n_full:
+            if self.adapted:  # the step has changed: the pulse by time
+                left = self.tau - self.fe.t
+                full = int(math.floor(left / self.dt)) if left > 0.0 else 0
+                if full > 0:
+                    m, f = min(n, full), self.f_on
+                elif left > 0.0:
+                    m, f = 1, (left / self.dt) * self.f_on
+                else:
+                    m, f = n, self.f_off
+            elif k < self.n_full:
                 m, f = min(n, self.n_full - k), self.f_on
             elif k == self.n_full:
                 m, f = 1, self.f_frac
@@ -212,6 +235,9 @@ class PulseStepper(FEStepper):
                               compressed=False)
         self.last_t, self.last_I_f, self.last_I_t = st.t, I_f, I_t
         self.dt_stable_min = min(self.dt_stable_min, lim_now)
+        if not self.fixed_dt and self.dt > SHRINK_AT * lim_now:
+            self.dt = self.fe_safety * lim_now
+            self.adapted = 1.0
         return row
 
 
