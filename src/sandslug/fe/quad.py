@@ -31,16 +31,14 @@ p_i, q_i), so ∂x/∂ξ = a1 + a3 η, ∂x/∂η = a2 + a3 ξ: the pieces below
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
 
 import llvmlite.binding as llvm
 import numba as nb
-import numpy as np
 
 from . import constitutive as C
 from .constitutive.elastic import p_wave_speed, predictor
-from .constitutive.layout import E, K_LAM, K_MU, KIND, NU, RHO
-from .cst import energy_density, rotate, spin_rotation
+from .constitutive.layout import E, KIND, NU, RHO
+from .cst import ElementScratch, element_scratch, energy_density, rotate, spin_rotation
 
 # The quad loop's passes (:func:`trial_stresses`, :func:`nodal_forces`) run four quads at once in
 # SIMD lanes only if LLVM's loop vectorizer may check at run time that their flat arrays do not
@@ -185,34 +183,17 @@ def quad_elastic_energy(x, v, back, quad, mat, mtab, sig, hist, area0):
     return tot
 
 
-class QuadScratch(NamedTuple):
-    """The quad loop's work arrays, flat and per quad (allocated once per kernel call by
-    :func:`quad_scratch`): ``X`` (16 Nq) x_0 … x_3, y_0 … y_3 of x^{n+1}, then v_x, v_y of
-    v^{n+1/2}; ``T`` (16 Nq) each Gauss point's σ11, σ22, σ33, σ12 (row 4q + g at 4(4q + g));
-    ``A`` (4 Nq) each point's mid-step area ½(det J^{n+½} + det J^{n+1}); ``ok`` (Nq) whether
-    the quad's Jacobians are all positive; ``FQ`` (8 Nq) its nodal forces f_x0 … f_x3,
-    f_y0 … f_y3; ``lam``, ``mu`` (Nq) its Lamé constants."""
-
-    X: np.ndarray
-    T: np.ndarray
-    A: np.ndarray
-    ok: np.ndarray
-    FQ: np.ndarray
-    lam: np.ndarray
-    mu: np.ndarray
+# the quad loop's work arrays (cst.ElementScratch, per quad): X (16) x_0 … x_3, y_0 … y_3 of x^{n+1},
+# then v_x, v_y of v^{n+1/2}; T (16) each Gauss point's σ11, σ22, σ33, σ12 (row 4q + g at
+# 4(4q + g)); A (4) each point's mid-step area ½(det J^{n+½} + det J^{n+1}); ok (1) whether the
+# quad's Jacobians are all positive; FQ (8) its nodal forces f_x0 … f_x3, f_y0 … f_y3; lam, mu
+QuadScratch = ElementScratch
 
 
 @nb.njit(cache=True)
 def quad_scratch(mat, mcon):
     """The :class:`QuadScratch` of quads with material ids ``mat`` (λ, μ from ``mcon``)."""
-    nq = mat.shape[0]
-    lam = np.empty(nq)
-    mu = np.empty(nq)
-    for q in range(nq):
-        lam[q] = mcon[mat[q], K_LAM]
-        mu[q] = mcon[mat[q], K_MU]
-    return QuadScratch(np.empty(16 * nq), np.empty(16 * nq), np.empty(4 * nq),
-                       np.empty(nq, dtype=np.bool_), np.empty(8 * nq), lam, mu)
+    return element_scratch(mat, mcon, 4, 4)
 
 
 @nb.njit(cache=True)

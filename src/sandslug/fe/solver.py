@@ -43,6 +43,7 @@ from .elements import critical_dt as element_critical_dt
 from .elements import element_type
 from .elements import update as element_update
 from .mesh import Mesh
+from .cst import cst_scratch
 from .quad import quad_scratch
 from .supports import Supports
 
@@ -191,9 +192,12 @@ def _all_finite(x, acc):
 @nb.njit(cache=True)
 def scratch(fm, mcon):
     """The element loops' work arrays for many steps of the model ``fm`` (``mcon``: its
-    :func:`constitutive.constants`): quad.QuadScratch, sized for the model's quads (empty for a
-    triangle mesh: the CST loop needs none). Allocated once per kernel call, not per step."""
-    return quad_scratch(fm.mat[:fm.quad.shape[0]], mcon)
+    :func:`constitutive.constants`): a ``cst.ElementScratch`` sized for the model's quads or
+    triangles. Allocated once per kernel call, not per step."""
+    nq = fm.quad.shape[0]
+    if nq > 0:
+        return quad_scratch(fm.mat[:nq], mcon)
+    return cst_scratch(fm.mat[:fm.tri.shape[0]], mcon)
 
 
 @nb.njit(cache=True, error_model="numpy")

@@ -46,8 +46,8 @@ law (module)              what
 2. register it below: import it and append it to :data:`LAWS` — nothing else. :func:`prepare`,
    :func:`yields` and :func:`flow` find a law's functions in that table (at compile time, by the
    literal law id: no ``if`` chain to extend), :func:`crushes` and :func:`crush_strain` read its
-   ``CRUSHES`` / ``crush_strain``, and the element loops compile one version of their law step
-   per entry of :data:`RETURNING`; widen ``layout.N_COLS`` only if its parameters do not fit;
+   ``CRUSHES`` / ``crush_strain``, and :func:`law_returns` (both 2D element loops' law pass) is
+   written with one branch per entry of :data:`RETURNING`; widen ``layout.N_COLS`` only if its parameters do not fit;
 3. a material of the new kind then works in every scenario (block, plate, coupled): the mesh's
    material id picks it per element; test it in ``tests/test_fe_*.py``.
 
@@ -60,7 +60,6 @@ from __future__ import annotations
 
 import numba as nb
 import numpy as np
-from numba import literal_unroll
 
 from . import elastic, foam_overstress, j2
 from .layout import (
@@ -76,8 +75,8 @@ N_CON = max(K0 + law.N_CON for law in LAWS)
 N_HIST = max(N_EPS, max(law.N_HIST for law in LAWS))
 BY_NAME = {law.NAME: law for law in LAWS}
 LAW_IDS = tuple(law.LAW_ID for law in LAWS)
-# the laws whose trial stress may be returned (all but the elastic one): the element loops
-# compile their law step once for each (literal_unroll), with the law's id a constant
+# the laws whose trial stress may be returned (all but the elastic one): law_returns has one
+# branch for each, with the law's functions called directly
 RETURNING = tuple(law.LAW_ID for law in LAWS if law is not elastic)
 # per law id: whether the critical dt must allow for crushed elements
 CRUSHES = tuple(bool(law.CRUSHES) for law in LAWS)
@@ -151,9 +150,9 @@ def law_step(lk, t11, t22, t33, t12, mtab, mcon, k, hist, row, vol, dpl, dvi):
     added to the running sums: (σ11, σ22, σ33, σ12, dpl + w_p − w_v, dvi + w_v), the sums
     untouched where it did not flow (an elastic row returns its trial stress at once).
 
-    The quads' law step (:func:`law_returns`, ``lk`` literal); the CST loop
-    (``cst.cst_elements``) writes the same arithmetic inline, which measured faster there.
-    The dissipation is added only where a row flowed."""
+    The arithmetic of a row's law step in :func:`law_returns` (which writes it out per law, the
+    faster form there); for a caller with one row at a time. The dissipation is added only
+    where a row flowed."""
     if yields(lk, t11, t22, t33, t12, mtab, k, hist, row):
         t11, t22, t33, t12, wp, wv, flowed = flow(lk, t11, t22, t33, t12, mtab, mcon, k, hist,
                                                   row)
@@ -165,30 +164,59 @@ def law_step(lk, t11, t22, t33, t12, mtab, mcon, k, hist, row, vol, dpl, dvi):
     return t11, t22, t33, t12, dpl, dvi
 
 
-@nb.njit(cache=True, error_model="numpy")
-def law_returns(T, A, hist, mat, law, mtab, mcon, per):
-    """:func:`law_step` of every row at once: element e (material ``mat[e]``) owns the ``per``
-    rows per·e … per·e + per − 1 (a quad's four Gauss points: per = 4), their trial stresses
-    T[4r … 4r + 3] (flat) returned in place, A[r] their mid-step areas; returns the plastic and
-    the viscous dissipation, added in row order.
+def _law_returns():
+    """:func:`law_returns`, written from :data:`RETURNING` when this module is imported."""
+    lines = ["def law_returns(T, A, hist, mat, law, mtab, mcon, per):",
+             "    dpl = 0.0",
+             "    dvi = 0.0",
+             "    for e in range(mat.shape[0]):",
+             "        k = mat[e]",
+             "        lk = law[k]"]
+    for n, lid in enumerate(RETURNING):
+        lines += [f"        {'if' if n == 0 else 'elif'} lk == {lid}:",
+                  "            for r in range(per * e, per * e + per):",
+                  "                o = 4 * r",
+                  "                t11 = T[o]",
+                  "                t22 = T[o + 1]",
+                  "                t33 = T[o + 2]",
+                  "                t12 = T[o + 3]",
+                  f"                if L{lid}.yields(t11, t22, t33, t12, mtab, k, hist, r):",
+                  f"                    t11, t22, t33, t12, wp, wv, flowed = L{lid}.flow(",
+                  "                        t11, t22, t33, t12, mtab, mcon, k, hist, r)",
+                  "                    if flowed:",  # law_step's booking, written out
+                  "                        vol = A[r]",
+                  "                        wp = wp * vol",
+                  "                        wv = wv * vol",
+                  "                        dvi += wv",
+                  "                        dpl += wp - wv",
+                  "                    T[o] = t11",
+                  "                    T[o + 1] = t22",
+                  "                    T[o + 2] = t33",
+                  "                    T[o + 3] = t12"]
+    lines.append("    return dpl, dvi")
+    ns = {f"L{law.LAW_ID}": law for law in LAWS}
+    exec(compile("\n".join(lines) + "\n", "<sandslug.fe.constitutive.law_returns>", "exec"), ns)  # noqa: S102
+    fn = ns["law_returns"]
+    fn.__doc__ = _LAW_RETURNS_DOC
+    fn.__module__ = __name__
+    # not cached itself (no source file): the element loops that call it are, with it inside
+    return nb.njit(error_model="numpy")(fn)
 
-    The rows' loop is compiled once per law of :data:`RETURNING`, with the law's id a constant
-    (``literal_unroll``), so the compiler keeps only that law's code in it: a loop whose body may
-    run any law's return, or a helper that receives the law as an argument, was measured 2–5 ×
-    slower on a quad's four Gauss points."""
-    dpl = 0.0
-    dvi = 0.0
-    for e in range(mat.shape[0]):
-        k = mat[e]
-        lk = law[k]
-        for lid in literal_unroll(RETURNING):
-            if lk == lid:
-                for r in range(per * e, per * e + per):
-                    o = 4 * r
-                    T[o], T[o + 1], T[o + 2], T[o + 3], dpl, dvi = law_step(
-                        lid, T[o], T[o + 1], T[o + 2], T[o + 3], mtab, mcon, k, hist, r, A[r],
-                        dpl, dvi)
-    return dpl, dvi
+
+_LAW_RETURNS_DOC = """:func:`law_step` of every row at once: element e (material ``mat[e]``) owns the
+    ``per`` rows per·e … per·e + per − 1 (a triangle's one: per = 1, a quad's four Gauss points:
+    per = 4), their trial stresses T[4r … 4r + 3] (flat) returned in place, A[r] their mid-step
+    areas; returns the plastic and the viscous dissipation, added in row order.
+
+    Written from :data:`RETURNING` at import: one branch per law that may return (``if lk ==
+    1: … elif lk == 2: …``), each calling that law module's own ``yields`` and ``flow`` with the
+    arithmetic of :func:`law_step`, so a new law needs nothing here. Measured (issue 25, G-III's
+    1,800 CST elements, in one process): this form runs the rows' returns 1.3 × faster than a
+    ``literal_unroll`` over RETURNING calling :func:`law_step` (0.83 of 96b1e78's inline foam
+    return against 0.5), and a loop whose body may run any law's return, or a helper that
+    receives the law as an argument, was 2–5 × slower on a quad's four Gauss points."""
+
+law_returns = _law_returns()
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
