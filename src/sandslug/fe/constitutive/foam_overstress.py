@@ -279,21 +279,26 @@ def flow(t11, t22, t33, t12, mtab, mcon, k, hist, e):
     e1 = hist[e, H_EPS]
     e2 = hist[e, H_EPS + 1]
     e3 = hist[e, H_EPS + 2]
-    p1 = 0.0
-    p2 = 0.0
-    p3 = 0.0
-    for it in range(60):
-        q1 = _flow(t11 - lam * (p2 + p3), e1, ik, ikH, Y0, epsD, H, False)
-        q2 = _flow(t22 - lam * (q1 + p3), e2, ik, ikH, Y0, epsD, H, True)
-        q3 = _flow(t33 - lam * (q1 + q2), e3, ik, ikH, Y0, epsD, H, False)
-        ch = abs(q1 - p1) + abs(q2 - p2) + abs(q3 - p3)
-        p1 = q1
-        p2 = q2
-        p3 = q3
-        if ch <= 1e-15 + 1e-13 * (abs(p1) + abs(p2) + abs(p3)):
-            break
-        if q1 == 0.0 and q3 == 0.0 and abs(t11 - lam * q2) <= Y0:
-            break  # only component 2 flows: q2 is exact and 1, 3 stay elastic
+    # the first sweep from p = 0 written out (t − λ·0 is t and |q − 0| is |q| here: a stress
+    # that differs from t only in the sign of a zero flows by 0 either way), then the rest
+    p1 = _flow(t11, e1, ik, ikH, Y0, epsD, H, False)
+    p2 = _flow(t22 - lam * p1, e2, ik, ikH, Y0, epsD, H, True)
+    p3 = _flow(t33 - lam * (p1 + p2), e3, ik, ikH, Y0, epsD, H, False)
+    ch = abs(p1) + abs(p2) + abs(p3)
+    if not (ch <= 1e-15 + 1e-13 * ch
+            or (p1 == 0.0 and p3 == 0.0 and abs(t11 - lam * p2) <= Y0)):
+        for it in range(59):
+            q1 = _flow(t11 - lam * (p2 + p3), e1, ik, ikH, Y0, epsD, H, False)
+            q2 = _flow(t22 - lam * (q1 + p3), e2, ik, ikH, Y0, epsD, H, True)
+            q3 = _flow(t33 - lam * (q1 + q2), e3, ik, ikH, Y0, epsD, H, False)
+            ch = abs(q1 - p1) + abs(q2 - p2) + abs(q3 - p3)
+            p1 = q1
+            p2 = q2
+            p3 = q3
+            if ch <= 1e-15 + 1e-13 * (abs(p1) + abs(p2) + abs(p3)):
+                break
+            if q1 == 0.0 and q3 == 0.0 and abs(t11 - lam * q2) <= Y0:
+                break  # only component 2 flows: q2 is exact and 1, 3 stay elastic
     pg = _flow(t12, hist[e, H_EPS + 3], mcon[k, IKS], mcon[k, IKS], Y0, epsD, H, False)
     ptr = p1 + p2 + p3
     t11 -= lam * ptr + 2.0 * mu * p1
