@@ -11,10 +11,10 @@ to exercise the blow-up diagnostics.
 
 from __future__ import annotations
 
-import math
 import os
 import warnings
 
+from .dem.laws import hooke
 from .errors import SandslugError
 from .spec import Spec
 
@@ -45,10 +45,10 @@ def check_fe_dt(dt: float, limit: float) -> None:
 
 
 def dem_dt_limit(spec: Spec) -> float:
-    """Stability limit of velocity Verlet for the stiffest contact: 2/ω, ω² = K_n/m_eff, with the
-    disc–disc m_eff = m_p/2."""
+    """Stability limit of velocity Verlet for the stiffest contact (the contact law's
+    :func:`~sandslug.dem.laws.hooke.verlet_dt_limit`), the disc–disc m_eff = m_p/2."""
     s = spec.sand
-    return 2.0 * math.sqrt(0.5 * s.particle_mass / s.normal_stiffness())
+    return hooke.verlet_dt_limit(s.normal_stiffness(), 0.5 * s.particle_mass)
 
 
 def check_run(spec: Spec) -> list[str]:

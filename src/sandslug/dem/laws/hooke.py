@@ -64,6 +64,12 @@ def stiffness_from_collision_time(te: float, e: float, m_eff: float) -> float:
     return m_eff * (math.pi**2 + le**2) / te**2
 
 
+def verlet_dt_limit(kn: float, m_eff: float) -> float:
+    """The stability limit of velocity Verlet on this law's stiffest contact of reduced mass
+    m_eff: 2/ω with ω² = K_n/m_eff (the dashpot only lowers it)."""
+    return 2.0 * math.sqrt(m_eff / kn)
+
+
 def default_stiffness(diameter: float) -> float:
     """K_n per metre of disc depth for discs of this diameter (docs/paper-notes.md C12)."""
     return 7.3e6 * 1.5 * 1.0 / diameter
