@@ -183,10 +183,11 @@ def quad_elastic_energy(x, v, back, quad, mat, mtab, sig, hist, area0):
     return tot
 
 
-# the quad loop's work arrays (cst.ElementScratch, per quad): X (16) x_0 … x_3, y_0 … y_3 of x^{n+1},
-# then v_x, v_y of v^{n+1/2}; T (16) each Gauss point's σ11, σ22, σ33, σ12 (row 4q + g at
-# 4(4q + g)); A (4) each point's mid-step area ½(det J^{n+½} + det J^{n+1}); ok (1) whether the
-# quad's Jacobians are all positive; FQ (8) its nodal forces f_x0 … f_x3, f_y0 … f_y3; lam, mu
+# the quad loop's work arrays (cst.ElementScratch; per quad): X (16) x_0 … x_3, y_0 … y_3 of
+# x^{n+1}, then v_x, v_y of v^{n+1/2}; T (16) each Gauss point's σ11, σ22, σ33, σ12 (row 4q + g
+# at 4(4q + g)); A (4) each point's mid-step area ½(det J^{n+½} + det J^{n+1}); ok (1) whether
+# the quad's Jacobians are all positive; FQ (8) its nodal forces f_x0 … f_x3, f_y0 … f_y3; lam,
+# mu (1) its Lamé constants
 QuadScratch = ElementScratch
 
 

@@ -39,11 +39,11 @@ from . import constitutive as C
 from . import materials as M
 from .arrays import FEArrays, FEModelArrays
 from .constitutive.layout import H_EPS, N_EPS, RHO
+from .cst import cst_scratch
 from .elements import critical_dt as element_critical_dt
 from .elements import element_type
 from .elements import update as element_update
 from .mesh import Mesh
-from .cst import cst_scratch
 from .quad import quad_scratch
 from .supports import Supports
 

@@ -46,8 +46,9 @@ law (module)              what
 2. register it below: import it and append it to :data:`LAWS` — nothing else. :func:`prepare`,
    :func:`yields` and :func:`flow` find a law's functions in that table (at compile time, by the
    literal law id: no ``if`` chain to extend), :func:`crushes` and :func:`crush_strain` read its
-   ``CRUSHES`` / ``crush_strain``, and :func:`law_returns` (both 2D element loops' law pass) is
-   written with one branch per entry of :data:`RETURNING`; widen ``layout.N_COLS`` only if its parameters do not fit;
+   ``CRUSHES`` / ``crush_strain``, and :func:`law_returns` (both 2D element loops' law pass)
+   is written with one branch per entry of :data:`RETURNING`; widen ``layout.N_COLS`` only if
+   its parameters do not fit;
 3. a material of the new kind then works in every scenario (block, plate, coupled): the mesh's
    material id picks it per element; test it in ``tests/test_fe_*.py``.
 
@@ -212,8 +213,9 @@ _LAW_RETURNS_DOC = """:func:`law_step` of every row at once: element e (material
     1: … elif lk == 2: …``), each calling that law module's own ``yields`` and ``flow`` with the
     arithmetic of :func:`law_step`, so a new law needs nothing here. Measured (issue 25, G-III's
     1,800 CST elements, in one process): this form runs the rows' returns 1.3 × faster than a
-    ``literal_unroll`` over RETURNING calling :func:`law_step` (0.83 of 96b1e78's inline foam
-    return against 0.5), and a loop whose body may run any law's return, or a helper that
+    ``literal_unroll`` over RETURNING calling :func:`law_step` (0.62 of the speed of 96b1e78's
+    inline foam return against 0.48; the foam's full compaction and lock-up since then are most
+    of the rest; docs/validation_fe.md), and a loop whose body may run any law's return, or a helper that
     receives the law as an argument, was 2–5 × slower on a quad's four Gauss points."""
 
 law_returns = _law_returns()
