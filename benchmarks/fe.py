@@ -39,7 +39,10 @@ def numpy_flow(se, ep, Cii, kd, Y0, epsD, H, hard):
         Ycur = np.where(comp & (kap > epsD), Y0 + H * (kap - epsD), Y0)
         lam_h = np.where(kap >= epsD, (a - Ycur) / (k + H), (a - Y0) / k)
         cross = (kap < epsD) & (kap + lam_h > epsD)
-        lam_h = np.where(cross, (a - Y0 + H * (epsD - kap)) / (k + H), lam_h)
+        # H = inf (lock-up): inf/inf, evaluated everywhere, taken only where an element crosses
+        # ε_D (none does in the steps compared)
+        with np.errstate(invalid="ignore"):
+            lam_h = np.where(cross, (a - Y0 + H * (epsD - kap)) / (k + H), lam_h)
         lam = np.where(comp, lam_h, (a - Y0) / k)
         Y = np.where(comp, Ycur, Y0)
     else:
