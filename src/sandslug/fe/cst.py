@@ -293,7 +293,7 @@ def cst_elements(fs, fm, mcon, law, scr, dt, last):
     plastic and the viscous dissipation of the step (added in element order). ``scr``:
     :func:`cst_scratch`'s work arrays.
 
-    In passes over all triangles, as the quad loop (issue 25: the G-III plate 1.09–1.2 × the
+    In passes over all triangles, as the quad loop (issue 25: the G-III plate 1.1–1.15 × the
     speed of 96b1e78's fused loop, measured side by side; docs/validation_fe.md): the nodes
     gathered; the trial stresses and area checks (in SIMD lanes); the laws' returns; the nodal
     forces on x^{n+1} and σ^{n+1}; their sum into f_int. Each element's arithmetic is that of
