@@ -162,3 +162,22 @@ def test_a_core_hex_crushed_into_a_wedge_resists_at_its_most_compacted_points():
 
 
 G3 = 1.0 / math.sqrt(3.0)
+
+
+def test_the_spec_key_sets_J_f_for_every_core_kind_and_is_checked():
+    from sandslug.errors import SandslugError
+    from sandslug.fe.constitutive import foam_overstress as F
+    from sandslug.spec import load_preset, with_overrides
+
+    for name in ("clamped-sandwich-3d", "G-III", "clamped-sandwich"):  # 3D plate, plate, beam
+        base = load_preset(name)
+        assert base.target.core_compaction is None
+        eps_D = base.target.materials(base.sand)[1].row[F.EPS_D]
+        J_default = (math.exp(-eps_D)) / 1.4  # (1 − ε_D)/1.4, ε_D stored as −ln(1 − ε_D)
+        row = lambda s: s.target.materials(s.sand)[1].row  # noqa: E731
+        assert F.compaction_volume(row(base)) == pytest.approx(J_default, rel=1e-12)
+        s = with_overrides(base, {"target": {"core_compaction": 0.1}})
+        assert F.compaction_volume(row(s)) == pytest.approx(0.1, rel=1e-12)
+        assert F.compaction_volume(row(with_overrides(base, {"target": {"core_compaction": 0.0}}))) == 0.0
+        with pytest.raises(SandslugError, match="core_compaction"):
+            with_overrides(base, {"target": {"core_compaction": math.exp(-eps_D)}})  # 1 − ε_D

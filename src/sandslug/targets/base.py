@@ -89,6 +89,14 @@ def fill_from_library(target) -> None:
             object.__setattr__(target, key, value)
 
 
+def core_value(target, key: str):
+    """``key`` of a target's core as :func:`fill_from_library` will set it: given, else its
+    ``core_material``'s, else the field's default (for checks that run before the filling)."""
+    if target.core_material is not None and key not in target.model_fields_set:
+        return cores.target_fields(target.core_material).get(key, getattr(target, key))
+    return getattr(target, key)
+
+
 def poisson_ratio(v: float) -> float:
     if not (-1.0 < v < 0.5):
         raise ValueError(f"must lie in (-1, 0.5), got {v!r}")

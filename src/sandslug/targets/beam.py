@@ -209,7 +209,7 @@ class BeamTarget(FoamCore, StructureTarget):
         foam = M.foam(density=self.core_density, modulus=self.core_modulus,
                       poisson=self.core_poisson, sigma_c=self.core_strength, eps_D=self.eps_D,
                       E_t=self.hardening_modulus_value(), eta=self.core_viscosity_for(sand),
-                      hardening=self.hardening_law)
+                      hardening=self.hardening_law, compaction=self.core_compaction)
         return [steel, foam]
 
     def load_speed(self, sand) -> float:

@@ -10,10 +10,11 @@ from __future__ import annotations
 import math
 from typing import Literal, Optional
 
-from pydantic import BaseModel, field_validator
+from pydantic import BaseModel, field_validator, model_validator
 
 from .. import params as P
-from .base import densification_strain, library_core, poisson_ratio, positive, tangent_modulus
+from .base import (core_value, densification_strain, library_core, poisson_ratio, positive,
+                   tangent_modulus)
 
 
 class FoamCore(BaseModel):
@@ -34,6 +35,9 @@ class FoamCore(BaseModel):
     # how E_t becomes the foam's plastic modulus (sandslug.fe.constitutive.foam_overstress.foam)
     hardening_law: Literal["tangent", "plastic"] = "tangent"
     core_viscosity: Optional[float] = None  # η, Pa s; None: shock width c/10, Eq. (3.12)
+    # J_f, the relative volume of full compaction (foam_overstress): None, Gibson & Ashby's
+    # (1 − ε_D)/1.4; 0: none (the paper's law, which a soft E_t crushes through zero volume)
+    core_compaction: Optional[float] = None
 
     @field_validator("core_density", "core_strength", "core_modulus", "core_viscosity")
     @classmethod
@@ -54,6 +58,16 @@ class FoamCore(BaseModel):
     @classmethod
     def _epsd(cls, v):
         return densification_strain(v)
+
+    @model_validator(mode="after")
+    def _compaction(self):
+        J_f = self.core_compaction
+        eps_D = core_value(self, "eps_D")
+        if J_f is not None and not (0.0 <= J_f < 1.0 - eps_D):
+            raise ValueError(f"core_compaction = {J_f!r} must lie in [0, 1 - eps_D = "
+                             f"{1.0 - eps_D:g}) (the relative volume V/V_0 of full "
+                             "compaction; 0: none; unset: (1 - eps_D)/1.4)")
+        return self
 
     @field_validator("core_material")
     @classmethod

@@ -281,6 +281,7 @@ class PlateTarget(FoamCore, StructureTarget):
             density=d.rho_c, modulus=self.core_modulus, poisson=self.core_poisson,
             sigma_c=d.sigma_c, eps_D=self.eps_D, E_t=self.hardening_modulus_value(),
             eta=self.core_viscosity_for(sand), hardening=self.hardening_law,
+            compaction=self.core_compaction,
         )
         return [steel, foam]
 

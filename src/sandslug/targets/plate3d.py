@@ -210,7 +210,7 @@ class Plate3D(FoamCore, StructureTarget):
         foam = M.foam(density=self.core_density, modulus=self.core_modulus,
                       poisson=self.core_poisson, sigma_c=self.core_strength, eps_D=self.eps_D,
                       E_t=self.hardening_modulus_value(), eta=self.core_viscosity_value(),
-                      hardening=self.hardening_law)
+                      hardening=self.hardening_law, compaction=self.core_compaction)
         return [steel, foam]
 
     def core_viscosity_value(self) -> float:
