@@ -47,7 +47,7 @@ def _bounce(x1, x2, v=(0.0, 0.0, -50.0), spec=None):
     touched = False
     for _ in range(4000):
         st.advance(1, 1.0)
-        c = int(st.surf.out[3])
+        c = st.n_surface_contacts
         touched |= c > 0
         if touched and c == 0:
             break
@@ -59,7 +59,7 @@ def test_one_sphere_rebounds_as_from_the_rigid_plane():
     """A heavy stiff plate is a rigid plane: e = 0.7 (the law's wall restitution) to 1 %; the
     sphere leaves nearly normal (the face's local tilt under the load turns it by < 1e-3)."""
     st = _bounce(1.3e-3, 0.7e-3)
-    v = st.s.v[0]
+    v = st.spheres_now()[1][0]
     assert v[2] / 50.0 == pytest.approx(0.7, rel=1e-2)
     assert np.hypot(v[0], v[1]) < 1e-3 * v[2]
     assert st.momentum_error() < 1e-12
@@ -83,10 +83,11 @@ def test_the_contact_is_continuous_across_edges_and_corners(where):
     h = np.ptp(x[:, 0])
     c = x[np.argmax(x[:, 0] + x[:, 1])]  # its corner towards +x_1, +x_2: shared by four
     p = (c[0], c[1] - 0.5 * h) if where == "edge" else (c[0], c[1])
-    e_mid = _bounce(c[0] - 0.5 * h, c[1] - 0.5 * h, spec=sp).s.v[0, 2]
+    e_mid = _bounce(c[0] - 0.5 * h, c[1] - 0.5 * h, spec=sp).spheres_now()[1][0, 2]
     st = _bounce(p[0], p[1], spec=sp)
-    assert st.s.v[0, 2] == pytest.approx(e_mid, rel=2e-2)
-    assert np.hypot(st.s.v[0, 0], st.s.v[0, 1]) < 1e-3 * st.s.v[0, 2]
+    v = st.spheres_now()[1][0]
+    assert v[2] == pytest.approx(e_mid, rel=2e-2)
+    assert np.hypot(v[0], v[1]) < 1e-3 * v[2]
 
 
 def test_oblique_frictional_impact_matches_the_plane():
@@ -105,9 +106,10 @@ def test_oblique_frictional_impact_matches_the_plane():
         ref.advance(1)
         if ref.n_target_contacts == 0 and ref.v[0, 2] > 0:
             break
-    assert st.s.v[0, 0] == pytest.approx(ref.v[0, 0], rel=2e-2)
-    assert st.s.v[0, 2] == pytest.approx(ref.v[0, 2], rel=2e-2)
-    assert st.s.w[0, 1] == pytest.approx(ref.w[0, 1], rel=2e-2)
+    _, v, w = st.spheres_now()
+    assert v[0, 0] == pytest.approx(ref.v[0, 0], rel=2e-2)
+    assert v[0, 2] == pytest.approx(ref.v[0, 2], rel=2e-2)
+    assert w[0, 1] == pytest.approx(ref.w[0, 1], rel=2e-2)
 
 
 def test_slug_on_a_stiff_plate_takes_the_rigid_targets_momentum():
@@ -144,7 +146,7 @@ sp = spec_from_dict(%r)
 st = Coupled3DStepper(sp)
 st.advance(150, 1.0)
 h = hashlib.sha256()
-for a in (st.s.x, st.s.v, st.s.w, st.fe.x, st.fe.v, st.J_node):
+for a in (*st.spheres_now(), st.fe.x, st.fe.v, st.J_node):
     h.update(np.ascontiguousarray(a).tobytes())
 print(numba.get_num_threads(), h.hexdigest())
 """
@@ -176,7 +178,7 @@ def test_checkpoint_continues_bit_for_bit():
     b = Coupled3DStepper(sp)
     b.restore(saved)
     b.advance(60, 1.0)
-    for x, y in ((a.s.x, b.s.x), (a.s.v, b.s.v), (a.fe.x, b.fe.x), (a.fe.v, b.fe.v),
+    for x, y in (*zip(a.spheres_now(), b.spheres_now()), (a.fe.x, b.fe.x), (a.fe.v, b.fe.v),
                  (a.J_node, b.J_node), (a.J_lag, b.J_lag)):
         assert np.array_equal(x, y)
     assert a.t == b.t and a.momentum_error() < 1e-12

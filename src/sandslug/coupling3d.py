@@ -370,3 +370,120 @@ def regrid(surf: Surface3, x: np.ndarray) -> Surface3:
     """The surface with its face grid rebuilt for nodes at ``x`` (its other arrays kept)."""
     grid, start, faces = face_grid(np.ascontiguousarray(x), surf.quads, float(surf.grid[5]))
     return surf._replace(grid=grid, start=start, faces=faces)
+
+
+@njit(cache=True)
+def plan_drift(x, x_grid, nodes):
+    """The largest in-plane displacement of ``nodes`` between ``x_grid`` and ``x`` (m)."""
+    u = 0.0
+    for a in nodes:
+        d0 = x[a, 0] - x_grid[a, 0]
+        d1 = x[a, 1] - x_grid[a, 1]
+        u = max(u, d0 * d0 + d1 * d1)
+    return math.sqrt(u)
+
+
+@njit(cache=True)
+def fe_load(J_node, f_now, f_prev, J_lag, Dt, f_ext):
+    """The FE step's load (scenarios/coupled3d.py, ``_fe_step``): A = J + ½Δ (F(t_n) −
+    F(t_{n−1})) as the force f_ext = A/Δ; J_lag += J − A; f_prev := F(t_n); J := 0."""
+    h = 0.5 * Dt
+    for a in range(J_node.shape[0]):
+        for c in range(3):
+            A = J_node[a, c] + h * (f_now[a, c] - f_prev[a, c])
+            J_lag[a, c] += J_node[a, c] - A
+            f_prev[a, c] = f_now[a, c]
+            J_node[a, c] = 0.0
+            f_ext[a, c] = A / Dt
+
+
+# ------------------------------------------------------------------ the spheres stepped
+def stepped_set(x, v, r, anchor, skin, T, mirror_x, mirror_y, isolated_only=True) -> np.ndarray:
+    """The spheres that must be stepped over the next ``T`` (a mask): the ``anchor``s (those
+    touching something or within reach of the face or of their own mirror image) and every
+    sphere linked to one by a chain of spheres that, flying on at their velocities, could
+    come within ``skin`` of each other (or of the other's mirror image) within T:
+    |x_i − x_j| ≤ r_i + r_j + skin + T |v_i − v_j|. The others (the chains without an anchor)
+    touch nothing stepped over T: they may fly on ballistically, their collisions among
+    themselves not resolved — unless ``isolated_only`` (the default), where every sphere with
+    such a link is stepped, and those that fly on can touch nothing at all over T. The
+    candidates: pairs within 2 r_max + 3 skin (both slower than
+    skin/T), and around each faster sphere within r_max + r_i + skin + T (|v_i| + max |v|)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+    from scipy.spatial import cKDTree
+
+    act = np.array(anchor, dtype=bool)
+    n = len(act)
+    if act.all() or not (act.any() or isolated_only):
+        return act
+    speed = np.sqrt(np.einsum("ij,ij->i", v, v))
+    vmax, rmax = float(speed.max()), float(r.max())
+    R = 2.0 * rmax + 3.0 * skin
+    fast = np.flatnonzero(speed * T > skin)
+    reach = rmax + r[fast] + skin + T * (speed[fast] + vmax)
+    far = max(R, float(reach.max()) if len(fast) else 0.0)
+    # the points: the spheres, and the mirror images of those within ``far`` of a mirror plane
+    pts, vel, own = [x], [v], [np.arange(n)]
+    signs = [(-1.0, 1.0)] if mirror_x else []
+    if mirror_y:
+        signs += [(1.0, -1.0)] + ([(-1.0, -1.0)] if mirror_x else [])
+    for a, b in signs:
+        near = np.flatnonzero(((x[:, 0] < far) | (a > 0)) & ((x[:, 1] < far) | (b > 0)))
+        s_ = np.array([a, b, 1.0])
+        pts.append(x[near] * s_)
+        vel.append(v[near] * s_)
+        own.append(near)
+    P, V, O = np.concatenate(pts), np.concatenate(vel), np.concatenate(own)
+    tree = cKDTree(P)
+    e = [tree.query_pairs(R, output_type="ndarray").reshape(-1, 2)]
+    if len(fast):
+        lists = tree.query_ball_point(x[fast], reach)
+        cnt = np.fromiter((len(q) for q in lists), np.int64, len(lists))
+        if cnt.sum():
+            e.append(np.column_stack([np.repeat(fast, cnt),
+                                      np.concatenate([np.asarray(q, np.int64) for q in lists])]))
+    e = np.concatenate(e)
+    e = e[(e[:, 0] < n) | (e[:, 1] < n)]  # a pair of images is the mirror of a real pair
+    p, q = e[:, 0], e[:, 1]
+    d = np.linalg.norm(P[p] - P[q], axis=1)
+    dv = np.linalg.norm(V[p] - V[q], axis=1)
+    i, j = O[p], O[q]
+    link = (d <= r[i] + r[j] + skin + T * dv) & (i != j)
+    if not link.any():
+        return act
+    if not isolated_only:
+        g = coo_matrix((np.ones(int(link.sum()), np.int8), (i[link], j[link])), shape=(n, n))
+        _, label = connected_components(g, directed=False)
+        return np.isin(label, np.unique(label[act]))
+    act[i[link]] = True
+    act[j[link]] = True
+    return act
+
+
+def subset_pairs(p, keep: np.ndarray, new_index: np.ndarray, n_new: int):
+    """The record list ``p`` (a :class:`sandslug.dem.arrays3d.Pairs3`) of the spheres kept
+    (``keep`` over its spheres), renumbered by ``new_index`` (ascending) into a system of
+    ``n_new``: the old list a rebuild carries springs, forces and touch flags from."""
+    from .dem.arrays3d import Pairs3
+
+    k = keep[p.pi] & keep[p.pj]
+    pi, pj = new_index[p.pi[k]], new_index[p.pj[k]]
+    istart = np.zeros(n_new + 1, np.int64)
+    np.cumsum(np.bincount(pi, minlength=n_new), out=istart[1:])
+    z = np.empty(0, np.int64)
+    return Pairs3(pi, pj, p.img[k].copy(), p.xi[k].copy(), istart, np.zeros(n_new + 1, np.int64),
+                  z, p.rf[k].copy(), p.rc[k].copy(), p.touch[k].copy(), np.zeros((n_new, 3)))
+
+
+def subset_surface(surf: Surface3, rows: np.ndarray, n_new: int) -> Surface3:
+    """``surf`` for a new set of ``n_new`` spheres: row i of its per-sphere arrays from old row
+    ``rows[i]`` (−1: a sphere that touches nothing: no contact, no spring)."""
+    old = rows >= 0
+    out = {}
+    for name, fill in (("hist", 0.0), ("face", -1), ("wts", 0.0), ("geo", 0.0), ("fs", 0.0)):
+        a = getattr(surf, name)
+        b = np.full((n_new,) + a.shape[1:], fill, dtype=a.dtype)
+        b[old] = a[rows[old]]
+        out[name] = b
+    return surf._replace(**out)
