@@ -51,6 +51,9 @@ from .structure import STEEL, MeshEstimate, StructureTarget
 FOAM = 1  # material id of the core
 PLAN_PER_THICKNESS = 2.0  # default plan element size: this × the thinnest face row
 MIN_PLAN_DIVISIONS = 12  # at least R/this (or a/2/this)
+# periods of a ringing plate after the sand's load (default_t_end): 10 for I_t^avg (§3.3), 4 for
+# the load's tail (docs/validation_3d.md §6: the last spheres leave the plate over 2-3 periods)
+RING_PERIODS = 14
 
 
 # a hexahedron-step's cost in CST-steps for the run's estimate (benchmarks/fe3d.py: 5-18 us a
@@ -309,10 +312,21 @@ class Plate3D(FoamCore, StructureTarget):
         return 0.0 if j is None else j.T
 
     def default_t_end(self, sand, load: str, model=None) -> float:
-        """1.5 × the response time then 4 elastic periods (at least 6)."""
+        """1.5 × the response time then 4 elastic periods (at least 6); struck by sand, a plate
+        that rings about its final shape for ever (:meth:`rings`) then :data:`RING_PERIODS`
+        periods instead: I_t^avg wants 10 whole periods of I_t's oscillation after the load
+        (:func:`sandslug.diagnostics.I_t_avg`: after the last sample where |p_f| > 1 % p_0,
+        which spheres still bouncing on the ringing plate push later)."""
         self.require_load(load)
         T1 = 1.0 / self.frequency()
-        return max(6.0 * T1, 1.5 * self.response_time(sand, load) + 4.0 * T1)
+        t_load = 1.5 * self.response_time(sand, load)
+        if load == "sand" and self.rings():
+            return t_load + RING_PERIODS * T1
+        return max(6.0 * T1, t_load + 4.0 * T1)
+
+    def rings(self) -> bool:
+        """Whether the plate keeps oscillating on its supports (nothing lets it go)."""
+        return True
 
     def require_load(self, load: str) -> None:
         if load not in ("impulse", "sand"):
@@ -355,6 +369,10 @@ class BufferPlate3D(Plate3D):
 
     def foundation(self, attachment: str | None) -> str | None:
         return attachment or self.attachment
+
+    def rings(self) -> bool:
+        """Attached, it oscillates on the foundation; unattached, it lifts off (I_t plateaus)."""
+        return self.attachment == "attached"
 
     def layers(self, sand=None) -> list[Layer]:
         """From x_3 = 0 up: the core (on the foundation), the face."""
