@@ -140,15 +140,18 @@ def test_slug_on_a_stiff_plate_takes_the_rigid_targets_momentum():
 _RUN = """
 import hashlib, numba, numpy as np
 from sandslug.spec import spec_from_dict
+from sandslug.scenarios import coupled3d
 from sandslug.scenarios.coupled3d import Coupled3DStepper
 numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+coupled3d.REGROUP_MIN = 1  # this slug of 30: let spheres leave one by one
 sp = spec_from_dict(%r)
 st = Coupled3DStepper(sp)
-st.advance(150, 1.0)
+while st.n_regroup < 3 and st.n_fe < 6000:  # past the slug's arrival: spheres leave the set
+    st.advance(200, 1.0)
 h = hashlib.sha256()
 for a in (*st.spheres_now(), st.fe.x, st.fe.v, st.J_node):
     h.update(np.ascontiguousarray(a).tobytes())
-print(numba.get_num_threads(), h.hexdigest())
+print(numba.get_num_threads(), h.hexdigest(), st.n_regroup)
 """
 
 
@@ -164,6 +167,7 @@ def test_thread_count_changes_no_bit():
         out.append(r.stdout.split())
     assert [o[0] for o in out] == ["1", "2"]
     assert out[0][1] == out[1][1]
+    assert int(out[0][2]) >= 3
 
 
 def test_checkpoint_continues_bit_for_bit():
@@ -182,3 +186,103 @@ def test_checkpoint_continues_bit_for_bit():
                  (a.J_node, b.J_node), (a.J_lag, b.J_lag)):
         assert np.array_equal(x, y)
     assert a.t == b.t and a.momentum_error() < 1e-12
+
+
+# ---------------------------------------------------------------- the spheres that fly on
+def _falling(gap=10e-3, v=-50.0):
+    """One sphere ``gap`` above the face's middle, falling at ``v``."""
+    sp = _spec(run={"dt_fraction": 0.02})
+    top = sp.target.thickness
+    return Coupled3DStepper(sp, slug=_one((1.3e-3, 0.7e-3, top + 0.5 * D + gap), (0.0, 0.0, v)))
+
+
+def _gap(st):
+    x, _, _ = st.spheres_now()
+    return x[0, 2] - 0.5 * D - st._surface_z()[0]
+
+
+def test_a_far_sphere_flies_ballistically_and_the_plate_takes_it_back():
+    """A sphere far above the face touches nothing over the next checks: it leaves the
+    stepped set (the sand is released) and flies on at its velocity, x = x_0 + v t exactly;
+    it is taken back before it reaches the face (never below it while free), rebounds as
+    the sphere stepped all along does (to 1e-9: the flight's round-off; e = 0.7), and flies
+    off free again. Momentum exact
+    throughout."""
+    st = _falling()
+    x0 = st.spheres_now()[0][0].copy()
+    v0 = st.spheres_now()[1][0].copy()
+    free_gap, touched, err = np.inf, False, 0.0
+    while not (touched and st.released) and st.n_fe < 20000:
+        st.advance(1, 1.0)
+        err = max(err, st.momentum_error())
+        touched |= st.n_surface_contacts > 0
+        if st.released:
+            free_gap = min(free_gap, _gap(st))
+            if not touched:
+                x = st.spheres_now()[0][0]
+                assert np.allclose(x, x0 + st.t * v0, rtol=0, atol=1e-15)
+    assert touched and st.released and st.n_release == 2
+    assert 0.0 < free_gap
+    assert err < 1e-12
+    ref = _falling()  # the same fall, the sphere stepped all along
+    ref.t_arrive = np.inf
+    while ref.t < st.t:
+        ref.advance(1, 1.0)
+    assert ref.n_release == 0 and ref.n_stepped == 1
+    assert st.spheres_now()[1][0, 2] / 50.0 == pytest.approx(0.7, rel=2e-2)
+    assert st.spheres_now()[1][0, 2] == pytest.approx(ref.spheres_now()[1][0, 2], rel=1e-9)
+
+
+def test_a_sphere_resting_on_the_face_stays_coupled():
+    """A sphere at rest on the face (touching it, moving with it) is stepped: it is never
+    released, and the plate's and the sphere's momentum stay exact."""
+    sp = _spec(run={"dt_fraction": 0.02})
+    top = sp.target.thickness
+    st = Coupled3DStepper(sp, slug=_one((1.3e-3, 0.7e-3, top + 0.5 * D - 1e-8), (0.0, 0.0, 0.0)))
+    for _ in range(10):
+        st.advance(40, 1.0)
+        assert not st.released and st.n_stepped == 1
+    assert st.momentum_error() < 1e-12
+
+
+def test_checkpoint_continues_bit_for_bit_through_release_and_return():
+    """A checkpoint taken while the sphere flies free continues, through its return and
+    rebound, to the same bits as the run that went on."""
+    a = _falling(gap=4e-3)
+    while not a.released:
+        a.advance(10, 1.0)
+    saved = {k: np.array(v) for k, v in a.state().items()}
+    a.advance(1500, 1.0)
+    b = _falling(gap=4e-3)
+    b.restore(saved)
+    b.advance(1500, 1.0)
+    assert a.n_release >= 2 and a.n_release == b.n_release
+    for x, y in (*zip(a.spheres_now(), b.spheres_now()), (a.fe.x, b.fe.x), (a.fe.v, b.fe.v),
+                 (a.J_node, b.J_node), (a.J_lag, b.J_lag)):
+        assert np.array_equal(x, y)
+
+
+def test_the_plate_step_shrinks_when_the_mesh_is_thinner():
+    """``_adapt``: a plate squeezed to a tenth of its thickness has a shorter stable step: Δ
+    shrinks below fe_safety × the new limit (k sphere steps of dt, dt no
+    longer than before); it does not grow back when the plate is restored; a contact
+    through the change keeps momentum exact."""
+    from sandslug.fe import solver3d as S3
+
+    st = _falling(gap=0.05e-3)
+    while st.n_surface_contacts == 0:
+        st.advance(1, 1.0)
+    Dt0, dt0, lim0 = st.Dt, st.dt, st.lim
+    x = st.fe.x.copy()
+    st.fe.x[:, 2] *= 0.1
+    lim = S3.stable_dt(st.model, st.fe, compressed=False)
+    assert lim < 0.5 * lim0  # (the hexes' thickness × 0.1, their density × 10)
+    st._adapt()
+    assert st.Dt <= st.fe_safety * lim * (1 + 1e-12) and st.Dt < 0.6 * Dt0
+    assert st.dt <= dt0 and st.Dt == pytest.approx(st.sub * st.dt, rel=1e-14)
+    assert st.lim_min == lim
+    st.fe.x[:] = x
+    st._adapt()
+    assert st.Dt < 0.6 * Dt0
+    st.advance(200, 1.0)
+    assert st.momentum_error() < 1e-12
