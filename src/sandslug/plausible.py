@@ -23,9 +23,15 @@ MAX_ELEMENTS = 1_000_000  # FE elements (run.max_elements lifts it)
 BYTES_PER_DISC = 1200  # state, neighbour pairs and contact history (dem/arrays.py), about
 BYTES_PER_ELEMENT = 1500  # nodes, Gauss-point history and work arrays (fe/arrays.py), about
 WORK_RATE = 1e7  # (disc + element)-steps per second of one core, about (benchmarks/)
-# a sphere-step and a hexahedron-step in units of a disc- or CST-step (benchmarks/dem3d.py:
-# 0.8-1 us a sphere-step; benchmarks/fe3d.py: 5-18 us a hex-step, loaded machine, 2026-12-22)
-SPHERE_COST = 20.0
+# a sphere-step in units of a disc-step: measured in the coupled 3D presets on one thread of the
+# loaded 2-core machine (2026-12-22), the run's wall time less its plate's share over its
+# sphere-steps: 0.84 us (clamped-circular-3d, 11,111 spheres), 0.51 us (G-III-3d, 37,500)
+SPHERE_COST = 8.0
+# a 3D plate that rings for ever under a slug (targets/plate3d.py ``rings``) steps its spheres
+# over the load and about this many of its periods after (scenarios/coupled3d.py: then only
+# the spheres that can touch something are stepped; measured with 1,389 spheres of 1.2 mm on
+# the clamped-circular-3d plate: 18 % of the sphere-steps of 11.3 ms, 2.0 ms worth)
+SAND_PERIODS = 2.0
 MAX_HOURS = 24.0  # a run estimated longer than this is refused (--force lifts it)
 MEMORY_FRACTION = 0.8  # of this machine's physical memory
 
@@ -157,11 +163,32 @@ def _estimate(spec, stop_at=None):
     except (SandslugError, ValueError, ZeroDivisionError, TypeError):
         t_end = None
     n_steps = None if t_end is None or not math.isfinite(dt) else int(math.ceil(t_end / dt))
-    work = n_p * (SPHERE_COST if sand.dimension == 3 and run.load == "sand" else 1.0)
-    work += n_e * (mesh.element_cost if mesh is not None else 1.0)
-    hours = None if n_steps is None else n_steps * work / WORK_RATE / 3600.0
+    hours = None
+    if n_steps is not None:
+        cost_e = n_e * (mesh.element_cost if mesh is not None else 1.0)
+        if sand.dimension == 3 and run.load == "sand":
+            work = sphere_steps(spec, t_end, dt) * n_p * SPHERE_COST
+            # the plate's own step, each holding whole sphere steps (scenarios/coupled3d.py)
+            dt_plate = max(dt, dt * math.floor(run.fe_safety * dt_fe / dt)) if n_e else dt
+            work += math.ceil(t_end / dt_plate) * cost_e
+        else:
+            work = n_steps * (n_p + cost_e)
+        hours = work / WORK_RATE / 3600.0
     kind = "spheres" if sand.dimension == 3 else "discs"
     return Estimate(n_p, n_e, n_steps, mem, hours, kind), mesh
+
+
+def sphere_steps(spec, t_end: float, dt: float) -> int:
+    """The steps a 3D slug's spheres take: over the run, or, on a plate that rings for ever,
+    over its load and :data:`SAND_PERIODS` periods (the spheres at rest on it or flying off
+    are no longer stepped then)."""
+    target = spec.target
+    rings = getattr(target, "rings", None)
+    if rings is not None and target.has_structure and rings():
+        t_sand = (1.5 * target.response_time(spec.sand, "sand")
+                  + SAND_PERIODS / target.frequency())
+        t_end = min(t_end, t_sand)
+    return int(math.ceil(t_end / dt))
 
 
 def check_plausible(spec, force: bool = False) -> Estimate:

@@ -10,10 +10,20 @@ centred on the FE's time, :meth:`Coupled3DStepper._fe_step`): momentum is exact,
 check ``momentum_balance_error`` is |sand + structure − the supports' and mirror planes'
 impulse + the impulse not yet applied − P_0| over |P_0| (every component).
 
-When the sand has left the plate (no sphere touches it or another sphere, and every sphere is
-either above the face moving away faster than any node of it moves up, or beyond the plate's
-edge moving outward), it can no longer act: the spheres fly on ballistically at the FE's step
-(x += Δ v), and should one come back within reach of the face, the coupled steps resume.
+Only the spheres that can touch something are stepped (:meth:`Coupled3DStepper._regroup`,
+every REGROUP_EVERY checks once the slug's rear has arrived): those touching the face or
+another sphere, within reach of the face (not above its highest node by the skin plus what its
+fastest node gains on them over 2 intervals, nor beyond its edge moving outward) or of their
+mirror image, and every sphere that, flying on, could come within the skin of another over
+that time (:func:`sandslug.coupling3d.stepped_set`). The others touch nothing: they fly on
+ballistically, x = x_0 + (t − t_0) v, exactly as their unforced Verlet steps would, and join
+the stepped ones at the first check that finds them within reach. Momentum stays exact (a
+sphere that joins or leaves carries no force). What this approximates: the reach is judged
+from the velocities at the check (the skin and the factor 2 on the interval cover what forces
+change in it); a sphere the plate or another catches faster than that would be taken back late
+(``free_sphere_overlaps_max`` in summary.json counts the free spheres found overlapping at
+the samples). Sand at rest on the face (near the clamped rim) stays stepped: it touches it.
+With no sphere stepped the sand is *released* (``sand_released``): the plate steps alone.
 
 The history, as the 2D runs', per unit area of the slug's footprint A (its cross-section): p_f
 the sand's force on the plate over A, I_f its impulse, I_t the supports' x_3 impulse (the clamp
@@ -409,6 +419,7 @@ class Coupled3DStepper:
         row = {"t": fe.t, "F_target": F, "I_target": I_sand, "p_f_inst": F / A,
                "I_f": I_sand / A, "I_t": J / A, "I_supports": J, "eps_c": 0.0,
                "momentum_error": err, "w_max_plate": float(w[mesh.bottom].max()),
+               "momentum_structure": -k * float(S3.momentum(fe)[2]) / A,
                "disc_kinetic": k * e_kin / A,
                "n_target_contacts": self.n_surface_contacts,
                "n_pair_contacts": 0 if self.released else int(self.s.n_pair_contacts),
