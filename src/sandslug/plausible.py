@@ -24,14 +24,16 @@ BYTES_PER_DISC = 1200  # state, neighbour pairs and contact history (dem/arrays.
 BYTES_PER_ELEMENT = 1500  # nodes, Gauss-point history and work arrays (fe/arrays.py), about
 WORK_RATE = 1e7  # (disc + element)-steps per second of one core, about (benchmarks/)
 # a sphere-step in units of a disc-step: measured in the coupled 3D presets on one thread of the
-# loaded 2-core machine (2026-12-22), the run's wall time less its plate's share over its
-# sphere-steps: 0.84 us (clamped-circular-3d, 11,111 spheres), 0.51 us (G-III-3d, 37,500)
-SPHERE_COST = 8.0
+# loaded 2-core machine (2026-12-22), the run's CPU time less its plate's share over its
+# sphere-steps: 0.62 us (clamped-circular-3d, 11,111 spheres, 8.8e8 sphere-steps in 619 s),
+# 0.51 us (G-III-3d, 37,500)
+SPHERE_COST = 6.0
 # a 3D plate that rings for ever under a slug (targets/plate3d.py ``rings``) steps its spheres
 # over the load and about this many of its periods after (scenarios/coupled3d.py: then only
-# the spheres that can touch something are stepped; measured with 1,389 spheres of 1.2 mm on
-# the clamped-circular-3d plate: 18 % of the sphere-steps of 11.3 ms, 2.0 ms worth)
-SAND_PERIODS = 2.0
+# the spheres that can touch something are stepped; measured on the clamped-circular-3d plate:
+# 28 % of the sphere-steps of 12.9 ms with its 11,111 spheres, 3.6 ms worth, 4.3 periods
+# after the load; 18 % of 11.3 ms with 1,389 spheres of 1.2 mm, 2.3 periods)
+SAND_PERIODS = 4.0
 MAX_HOURS = 24.0  # a run estimated longer than this is refused (--force lifts it)
 MEMORY_FRACTION = 0.8  # of this machine's physical memory
 

@@ -51,9 +51,9 @@ from .structure import STEEL, MeshEstimate, StructureTarget
 FOAM = 1  # material id of the core
 PLAN_PER_THICKNESS = 2.0  # default plan element size: this × the thinnest face row
 MIN_PLAN_DIVISIONS = 12  # at least R/this (or a/2/this)
-# periods of a ringing plate after the sand's load (default_t_end): 10 for I_t^avg (§3.3), 4 for
-# the load's tail (docs/validation_3d.md §6: spheres falling back on the ringing plate end it up
-# to ~3.4 periods after the slug, 2.69 ms, in the measured runs) and 2 to spare
+# periods of a ringing plate after the sand's load (default_t_end): 10 for I_t^avg (§3.3) after
+# the load's tail (docs/validation_3d.md §6: spheres falling back on the ringing plate end it
+# 3.4 periods after the impact with 1,389 spheres of 1.2 mm, 5.4 with clamped-circular-3d's)
 RING_PERIODS = 16
 
 
