@@ -296,6 +296,15 @@ def test_record_list_is_every_pair_within_the_skin(case):
                          skin=skin)
         want = _brute_records(s.x, r, skin, s.periodic_x, s.periodic_y, lx, ly, s.mirror_x,
                               s.mirror_y)
-        got = list(zip(s.pi.tolist(), s.pj.tolist(), s.img.tolist()))
+        pi, pj, img = s.pi, s.pj.astype(int), s.img.astype(int)
+        half = s.half_records()
+        got = list(zip(pi[half].tolist(), pj[half].tolist(), img[half].tolist()))
         assert got == want
         assert len(want) > n
+        # the full list: each pair also a record of j, after the half list's in its row, by i
+        back = sorted((j, i) for i, j, im in want if im == 0)
+        assert list(zip(pi[~half].tolist(), pj[~half].tolist())) == back
+        assert np.all(img[~half] == 0)
+        for i in range(n):
+            row = slice(s.istart[i], s.istart[i + 1])
+            assert np.all(np.diff(half[row].astype(int)) <= 0)  # half list first
