@@ -79,29 +79,75 @@ def _separation(x, i, xj0, xj1, xj2, box):
     return d0, d1, d2
 
 
-@njit(parallel=True, cache=True)
+# the scratch rows of a block's touching records (_inputs → _law_loop → the sums)
+_D0, _RS, _DV0, _CW0, _MEFF, _REFF, _S0, _G0, _H0 = 0, 3, 4, 7, 10, 11, 12, 15, 18
+_N_SCRATCH = 21
+
+
+@njit(parallel=True, cache=True, error_model="numpy")
 def _forces_par(x, v, w, r, m, f, tq, istart, pj, img, xi, touch, xiw, fb, ttouch, near, plane,
                 disc, law, law_w, box, dt):
     """The one pass over the spheres on plain arrays (numba's parfors neither write through a
-    NamedTuple's fields nor pass one without reference counting in every iteration): each
-    sphere's records (:func:`_records_of`), then its planes (:func:`_planes_of`), summed in
-    that order into its own rows of f, tq, fb; near[i] = 1 where a boundary touches sphere i
-    (else its fb[i] is all +0). Returns the touching records of the half list (each pair once)."""
+    NamedTuple's fields nor pass one without reference counting in every iteration), block by
+    block: the block's touching records (:func:`_touching`), their inputs gathered into rows
+    of scratch (:func:`_inputs`), the law over those rows (:func:`_law_loop`: one loop with no
+    unpredictable branch and no indirect access), then each sphere's sum of its touching
+    records in row order and of its planes (:func:`_planes_of`) into its own rows of f, tq,
+    fb; near[i] = 1 where a boundary touches sphere i (else its fb[i] is all +0). Returns the
+    touching records of the half list (each pair once). (error_model "numpy": a division
+    by zero gives inf or nan instead of a check and a branch in every division; a record's
+    distance is never 0, the records of two spheres at one place aside.)"""
     npc = 0
     n = x.shape[0]
+    npl = plane.shape[0]
     for q in prange(N_BLOCKS):
         ia, ib = block_range(q, n)
-        # the block's touching records, each sphere's at the start of its own stretch
         tk = np.empty(istart[ib] - istart[ia], np.int64)
+        c = _touching(ia, ib, tk, x, r, istart, pj, img, xi, touch, box)
+        sc = np.empty((_N_SCRATCH, c))
+        _inputs(ia, c, tk, sc, x, v, w, r, m, istart, pj, img, xi, box)
+        _law_loop(c, sc[0], sc[1], sc[2], sc[_RS], sc[_DV0], sc[_DV0 + 1], sc[_DV0 + 2],
+                  sc[_CW0], sc[_CW0 + 1], sc[_CW0 + 2], sc[_MEFF], sc[_REFF], sc[_S0],
+                  sc[_S0 + 1], sc[_S0 + 2], sc[_G0], sc[_G0 + 1], sc[_G0 + 2], sc[_H0],
+                  sc[_H0 + 1], sc[_H0 + 2], law, dt)
+        a = 0
         for i in range(ia, ib):
             for b in range(fb.shape[1]):  # read, written only where not zero (most spheres)
-                for c in range(3):
-                    if fb[i, b, c] != 0.0:
-                        fb[i, b, c] = 0.0
-            nh, hit, f0, f1, f2, t0, t1, t2 = _records_of(
-                i, istart[ia], tk, x, v, w, r, m, fb, plane.shape[0], istart, pj, img, xi, touch,
-                law, box, dt)
-            npc += nh
+                for e in range(3):
+                    if fb[i, b, e] != 0.0:
+                        fb[i, b, e] = 0.0
+            hit = 0
+            f0 = 0.0
+            f1 = 0.0
+            f2 = 0.0
+            t0 = 0.0
+            t1 = 0.0
+            t2 = 0.0
+            ri = r[i]
+            kend = istart[i + 1]
+            while a < c and tk[a] < kend:  # sphere i's touching records, in row order
+                k = tk[a]
+                for e in range(3):
+                    xi[k, e] = sc[_S0 + e, a]
+                touch[k] = 1
+                g0 = sc[_G0, a]
+                g1 = sc[_G0 + 1, a]
+                g2 = sc[_G0 + 2, a]
+                f0 += g0
+                f1 += g1
+                f2 += g2
+                t0 -= ri * sc[_H0, a]
+                t1 -= ri * sc[_H0 + 1, a]
+                t2 -= ri * sc[_H0 + 2, a]
+                im = img[k]
+                npc += (im != 0) | (pj[k] > i)
+                if im != 0:
+                    row = npl + im - 1  # arrays3d.mirror_row
+                    fb[i, row, 0] += g0
+                    fb[i, row, 1] += g1
+                    fb[i, row, 2] += g2
+                    hit = 1
+                a += 1
             hit, f0, f1, f2, t0, t1, t2 = _planes_of(i, x, v, w, r, m, xiw, fb, ttouch, plane,
                                                      disc, law_w, dt, hit, f0, f1, f2, t0, t1, t2)
             near[i] = hit
@@ -115,96 +161,98 @@ def _forces_par(x, v, w, r, m, f, tq, istart, pj, img, xi, touch, xiw, fb, ttouc
 
 
 @njit(cache=True, inline="always")
-def _records_of(i, k00, tk, x, v, w, r, m, fb, npl, istart, pj, img, xi, touch, law, box, dt):
-    """Sphere i's records in :func:`_forces_par`: a branch-free pass over the row (the distance
-    test; the touching records' indices into tk from the sphere's offset istart[i] − k00), then
-    the law on the touching ones only, summed in row order (F on i, −r_i n × F_s), the mirror
-    images' forces into fb[i]. A record out of contact has xi = 0 and touch = 0, written only on
-    leaving contact. Returns (touching records of the half list, whether a mirror image
-    touches, f, T)."""
-    k0 = istart[i]
-    k1 = istart[i + 1]
-    base = k0 - k00
+def _touching(ia, ib, tk, x, r, istart, pj, img, xi, touch, box):
+    """The touching records of spheres ia … ib − 1 into tk, ascending (a branch-free distance
+    test of every record); a record leaving contact gets xi = 0, touch = 0 (a record out of
+    contact is written only then). Returns their number."""
     c = 0
-    x0 = x[i, 0]
-    x1 = x[i, 1]
-    x2 = x[i, 2]
-    ri = r[i]
-    for k in range(k0, k1):
-        j = pj[k]
-        im = img[k]
-        # j's mirror image: a sign flip (exact), without a branch
-        d0 = x0 - (1.0 - 2.0 * (im & 1)) * x[j, 0]
-        d1 = x1 - (1.0 - 2.0 * ((im >> 1) & 1)) * x[j, 1]
-        d2 = x2 - x[j, 2]
-        if box.periodic_x:
-            d0 -= box.lx * np.rint(d0 / box.lx)
-        if box.periodic_y:
-            d1 -= box.ly * np.rint(d1 / box.ly)
-        rs = ri + r[j]
-        hit = d0 * d0 + d1 * d1 + d2 * d2 < rs * rs
-        tk[base + c] = k
-        c += np.int64(hit)
-        if touch[k] != 0 and not hit:  # leaving contact (rare)
-            for a in range(3):
-                xi[k, a] = 0.0
-            touch[k] = 0
-    nh = 0
-    mhit = 0
-    f0 = 0.0
-    f1 = 0.0
-    f2 = 0.0
-    t0 = 0.0
-    t1 = 0.0
-    t2 = 0.0
+    for i in range(ia, ib):
+        x0 = x[i, 0]
+        x1 = x[i, 1]
+        x2 = x[i, 2]
+        ri = r[i]
+        for k in range(istart[i], istart[i + 1]):
+            j = pj[k]
+            im = img[k]
+            # j's mirror image: a sign flip (exact), without a branch
+            d0 = x0 - (1.0 - 2.0 * (im & 1)) * x[j, 0]
+            d1 = x1 - (1.0 - 2.0 * ((im >> 1) & 1)) * x[j, 1]
+            d2 = x2 - x[j, 2]
+            if box.periodic_x:
+                d0 -= box.lx * np.rint(d0 / box.lx)
+            if box.periodic_y:
+                d1 -= box.ly * np.rint(d1 / box.ly)
+            rs = ri + r[j]
+            hit = d0 * d0 + d1 * d1 + d2 * d2 < rs * rs
+            tk[c] = k
+            c += np.int64(hit)
+            if touch[k] != 0 and not hit:  # leaving contact (rare)
+                for e in range(3):
+                    xi[k, e] = 0.0
+                touch[k] = 0
+    return c
+
+
+@njit(cache=True, inline="always")
+def _inputs(ia, c, tk, sc, x, v, w, r, m, istart, pj, img, xi, box):
+    """Each touching record's inputs into its column of sc: the separation x_i − x_j (j's
+    image, the minimum image), r_i + r_j, v_i − v_j, r_i ω_i + r_j ω_j, m_eff, r_eff, the
+    spring."""
+    i = ia
     for a in range(c):
-        k = tk[base + a]
+        k = tk[a]
+        while k >= istart[i + 1]:
+            i += 1
         j = pj[k]
         im = img[k]
         xj0, xj1, xj2 = _image_x(x, j, im)
         d0, d1, d2 = _separation(x, i, xj0, xj1, xj2, box)
-        dist2 = d0 * d0 + d1 * d1 + d2 * d2
-        rs = ri + r[j]
+        sc[_D0, a] = d0
+        sc[_D0 + 1, a] = d1
+        sc[_D0 + 2, a] = d2
+        rs = r[i] + r[j]
+        sc[_RS, a] = rs
         vj0, vj1, vj2, wj0, wj1, wj2 = _image_vw(v, w, j, im)
-        dist = math.sqrt(dist2)
-        n0 = d0 / dist
-        n1 = d1 / dist
-        n2 = d2 / dist
-        delta = rs - dist
-        c0 = ri * w[i, 0] + r[j] * wj0
-        c1 = ri * w[i, 1] + r[j] * wj1
-        c2 = ri * w[i, 2] + r[j] * wj2
-        vr0 = v[i, 0] - vj0 - (c1 * n2 - c2 * n1)
-        vr1 = v[i, 1] - vj1 - (c2 * n0 - c0 * n2)
-        vr2 = v[i, 2] - vj2 - (c0 * n1 - c1 * n0)
+        sc[_DV0, a] = v[i, 0] - vj0
+        sc[_DV0 + 1, a] = v[i, 1] - vj1
+        sc[_DV0 + 2, a] = v[i, 2] - vj2
+        sc[_CW0, a] = r[i] * w[i, 0] + r[j] * wj0
+        sc[_CW0 + 1, a] = r[i] * w[i, 1] + r[j] * wj1
+        sc[_CW0 + 2, a] = r[i] * w[i, 2] + r[j] * wj2
+        sc[_MEFF, a] = m[i] * m[j] / (m[i] + m[j])
+        sc[_REFF, a] = r[i] * r[j] / rs
+        for e in range(3):
+            sc[_S0 + e, a] = xi[k, e]
+
+
+@njit(cache=True, inline="always")
+def _law_loop(c, d0, d1, d2, rs, dv0, dv1, dv2, cw0, cw1, cw2, meff, reff, s0, s1, s2, g0, g1,
+              g2, h0, h1, h2, law, dt):
+    """The law over c touching records (one column each): n, δ, v_r = v_i − v_j − (r_i ω_i +
+    r_j ω_j) × n, F_n, F_s, the new spring (into s); g = F = F_n n + F_s on i, h = n × F_s."""
+    for a in range(c):
+        dist = math.sqrt(d0[a] * d0[a] + d1[a] * d1[a] + d2[a] * d2[a])
+        n0 = d0[a] / dist
+        n1 = d1[a] / dist
+        n2 = d2[a] / dist
+        delta = rs[a] - dist
+        vr0 = dv0[a] - (cw1[a] * n2 - cw2[a] * n1)
+        vr1 = dv1[a] - (cw2[a] * n0 - cw0[a] * n2)
+        vr2 = dv2[a] - (cw0[a] * n1 - cw1[a] * n0)
         vn = vr0 * n0 + vr1 * n1 + vr2 * n2
-        meff = m[i] * m[j] / (m[i] + m[j])
-        reff = ri * r[j] / rs
-        fn, cdash = record_normal(law, meff, reff, delta, -vn)
-        fs0, fs1, fs2, s0, s1, s2 = record_tangential(
-            law, law.mu, reff, delta, fn, dt, (xi[k, 0], xi[k, 1], xi[k, 2]), (n0, n1, n2),
+        fn, cdash = record_normal(law, meff[a], reff[a], delta, -vn)
+        fs0, fs1, fs2, q0, q1, q2 = record_tangential(
+            law, law.mu, reff[a], delta, fn, dt, (s0[a], s1[a], s2[a]), (n0, n1, n2),
             (vr0 - vn * n0, vr1 - vn * n1, vr2 - vn * n2))
-        xi[k, 0] = s0
-        xi[k, 1] = s1
-        xi[k, 2] = s2
-        touch[k] = 1
-        g0 = fn * n0 + fs0
-        g1 = fn * n1 + fs1
-        g2 = fn * n2 + fs2
-        f0 += g0
-        f1 += g1
-        f2 += g2
-        t0 -= ri * (n1 * fs2 - n2 * fs1)
-        t1 -= ri * (n2 * fs0 - n0 * fs2)
-        t2 -= ri * (n0 * fs1 - n1 * fs0)
-        nh += (im != 0) | (j > i)
-        if im != 0:
-            row = npl + im - 1  # arrays3d.mirror_row
-            fb[i, row, 0] += g0
-            fb[i, row, 1] += g1
-            fb[i, row, 2] += g2
-            mhit = 1
-    return nh, mhit, f0, f1, f2, t0, t1, t2
+        s0[a] = q0
+        s1[a] = q1
+        s2[a] = q2
+        g0[a] = fn * n0 + fs0
+        g1[a] = fn * n1 + fs1
+        g2[a] = fn * n2 + fs2
+        h0[a] = n1 * fs2 - n2 * fs1
+        h1[a] = n2 * fs0 - n0 * fs2
+        h2[a] = n0 * fs1 - n1 * fs0
 
 
 @njit(cache=True)

@@ -21,6 +21,28 @@ from .neighbours3d import empty_pairs, full_from_half
 from .state import CHECKPOINT_LAYOUT, check_checkpoint_layout
 
 _COUNTERS = ("t", "dt", "n_steps", "n_rebuilds", "n_pair_contacts", "n_target_contacts")
+_MALLOC_SET = False
+
+
+def keep_freed_memory() -> None:
+    """Ask glibc's malloc (once per process; elsewhere nothing) to keep freed blocks up to
+    32 MiB for reuse instead of handing them back to the system: each list rebuild allocates
+    a new list of some MB and frees the old one, and with the default thresholds every rebuild
+    then page-faults its new memory in afresh (~13 ms of a ~40 ms rebuild of the rigid-3d
+    slug). Only the allocator's policy changes, never a result."""
+    global _MALLOC_SET
+    if _MALLOC_SET:
+        return
+    _MALLOC_SET = True
+    try:
+        import ctypes
+        libc = ctypes.CDLL(None)
+        mallopt = libc.mallopt
+    except (OSError, AttributeError):
+        return
+    M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3
+    mallopt(M_MMAP_THRESHOLD, 32 << 20)  # glibc's largest
+    mallopt(M_TRIM_THRESHOLD, 1 << 30)
 
 
 @dataclass(frozen=True)
@@ -65,6 +87,7 @@ class SphereSystem:
     f: np.ndarray = field(init=False)
 
     def __post_init__(self):
+        keep_freed_memory()
         n = self.x.shape[0]
         self.x = np.ascontiguousarray(self.x, dtype=np.float64).reshape(n, 3)
         self.v = np.ascontiguousarray(self.v, dtype=np.float64).reshape(n, 3)
