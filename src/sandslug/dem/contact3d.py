@@ -106,10 +106,7 @@ def _forces_par(x, v, w, r, m, f, tq, istart, pj, img, xi, touch, xiw, fb, ttouc
         c = _touching(ia, ib, tk, x, r, istart, pj, img, xi, touch, box)
         sc = np.empty((_N_SCRATCH, c))
         _inputs(ia, c, tk, sc, x, v, w, r, m, istart, pj, img, xi, box)
-        _law_loop(c, sc[0], sc[1], sc[2], sc[_RS], sc[_DV0], sc[_DV0 + 1], sc[_DV0 + 2],
-                  sc[_CW0], sc[_CW0 + 1], sc[_CW0 + 2], sc[_MEFF], sc[_REFF], sc[_S0],
-                  sc[_S0 + 1], sc[_S0 + 2], sc[_G0], sc[_G0 + 1], sc[_G0 + 2], sc[_H0],
-                  sc[_H0 + 1], sc[_H0 + 2], law, dt)
+        _law_loop(c, sc, law, dt)
         a = 0
         for i in range(ia, ib):
             for b in range(fb.shape[1]):  # read, written only where not zero (most spheres)
@@ -226,10 +223,16 @@ def _inputs(ia, c, tk, sc, x, v, w, r, m, istart, pj, img, xi, box):
 
 
 @njit(cache=True, inline="always")
-def _law_loop(c, d0, d1, d2, rs, dv0, dv1, dv2, cw0, cw1, cw2, meff, reff, s0, s1, s2, g0, g1,
-              g2, h0, h1, h2, law, dt):
-    """The law over c touching records (one column each): n, δ, v_r = v_i − v_j − (r_i ω_i +
+def _law_loop(c, sc, law, dt):
+    """The law over c touching records (the columns of sc): n, δ, v_r = v_i − v_j − (r_i ω_i +
     r_j ω_j) × n, F_n, F_s, the new spring (into s); g = F = F_n n + F_s on i, h = n × F_s."""
+    d0, d1, d2, rs = sc[_D0], sc[_D0 + 1], sc[_D0 + 2], sc[_RS]
+    dv0, dv1, dv2 = sc[_DV0], sc[_DV0 + 1], sc[_DV0 + 2]
+    cw0, cw1, cw2 = sc[_CW0], sc[_CW0 + 1], sc[_CW0 + 2]
+    meff, reff = sc[_MEFF], sc[_REFF]
+    s0, s1, s2 = sc[_S0], sc[_S0 + 1], sc[_S0 + 2]
+    g0, g1, g2 = sc[_G0], sc[_G0 + 1], sc[_G0 + 2]
+    h0, h1, h2 = sc[_H0], sc[_H0 + 1], sc[_H0 + 2]
     for a in range(c):
         dist = math.sqrt(d0[a] * d0[a] + d1[a] * d1[a] + d2[a] * d2[a])
         n0 = d0[a] / dist
