@@ -296,35 +296,6 @@ def test_record_list_is_every_pair_within_the_skin(case):
                          skin=skin)
         want = _brute_records(s.x, r, skin, s.periodic_x, s.periodic_y, lx, ly, s.mirror_x,
                               s.mirror_y)
-        pi, pj, img = s.pi, s.pj.astype(int), s.img.astype(int)
-        half = s.half_records()
-        got = list(zip(pi[half].tolist(), pj[half].tolist(), img[half].tolist()))
+        got = list(zip(s.pi.tolist(), s.pj.tolist(), s.img.tolist()))
         assert got == want
         assert len(want) > n
-        # the full list: each pair also a record of j, after the half list's in its row, by i
-        back = sorted((j, i) for i, j, im in want if im == 0)
-        assert list(zip(pi[~half].tolist(), pj[~half].tolist())) == back
-        assert np.all(img[~half] == 0)
-        for i in range(n):
-            row = slice(s.istart[i], s.istart[i + 1])
-            assert np.all(np.diff(half[row].astype(int)) <= 0)  # half list first
-
-
-def test_full_list_springs_are_antisymmetric_to_the_bit():
-    """Each pair is a record of both spheres; the record of (j, i) carries −ξ of that of (i, j)
-    and the same touch flag, exactly, through contacts, slips and list rebuilds."""
-    sp = spec_from_dict({"base": "rigid-3d", "sand": {"width": 2e-3, "height": 1.5e-3}})
-    from sandslug.scenarios.rigid3d import build_system
-
-    s, dt, te, slug = build_system(sp)
-    s.advance(400)
-    assert s.n_rebuilds > 2 and s.n_pair_contacts > 0
-    pi, pj, img = s.pi, s.pj.astype(int), s.img.astype(int)
-    where = {(a, b): k for k, (a, b, im) in enumerate(zip(pi, pj, img)) if im == 0}
-    touching = 0
-    for (a, b), k in where.items():
-        back = where[(b, a)]
-        assert np.array_equal(s.xi[back], -s.xi[k])
-        assert s.touch[back] == s.touch[k]
-        touching += int(s.touch[k])
-    assert touching == 2 * sum(int(s.touch[k]) for (a, b), k in where.items() if b > a) > 0

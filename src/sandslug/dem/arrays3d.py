@@ -1,7 +1,7 @@
 """The sphere kernels' arguments as named structures (the 3D siblings of :mod:`.arrays`).
 
-``Spheres``, ``Walls3``: arrays the kernels update in place; ``Pairs3``: the (full) Verlet
-list of contact records (a rebuild replaces it, the kernels that may rebuild return it); ``Planes3`` and
+``Spheres``, ``Walls3``: arrays the kernels update in place; ``Pairs3``: the Verlet list of
+contact records (a rebuild replaces it, the kernels that may rebuild return it); ``Planes3`` and
 ``Box3``: geometry, read only. Every field is a plain array or number, so a checkpoint is these
 structures' fields by name (:meth:`sandslug.dem.state3d.SphereSystem.state`).
 
@@ -40,19 +40,22 @@ class Spheres(NamedTuple):
 
 
 class Pairs3(NamedTuple):
-    """The contact records' list, a full list: each sphere's row (istart (N+1)) holds its
-    records (j, img) — img = 0: the sphere j ≠ i; img = 1, 2, 3: j's mirror image across
-    x_1 = 0, x_2 = 0 or both (any j, i itself too) — first the half list's (j > i, and the
-    images) by (j, img), then the pairs j < i by j (:func:`.neighbours3d.record_key`); so each
-    pair (i, j) is a record of i and one of j, and each sphere sums its own forces. pj (K,)
-    int32 and img (K,) int8 the records, xi (K, 3) each record's tangential spring (the
-    record of (j, i) holds −ξ of that of (i, j), to the bit), touch (K,) int8 1 where
-    touching; x_ref (N, 3) the positions it was built at."""
+    """The contact records' list, sorted by (i, j, img): pi[k], pj[k] the spheres (pi < pj for
+    img = 0; img = 1, 2, 3: j's mirror image across x_1 = 0, x_2 = 0 or both, any j, i itself
+    too), xi (K, 3) each record's tangential spring; istart (N+1) the records of each i; tstart
+    (N+1), trec: the real records (img = 0) in which each sphere is j, ascending (the gather's
+    fixed order); rf (K, 3) the force on i and rc (K, 3) n × F_s of each record (scratch of the
+    force pass), touch (K,) 1 where touching; x_ref (N, 3) the positions it was built at."""
 
+    pi: np.ndarray
     pj: np.ndarray
     img: np.ndarray
     xi: np.ndarray
     istart: np.ndarray
+    tstart: np.ndarray
+    trec: np.ndarray
+    rf: np.ndarray
+    rc: np.ndarray
     touch: np.ndarray
     x_ref: np.ndarray
 

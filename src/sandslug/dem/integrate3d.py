@@ -2,7 +2,7 @@
 
 One step, as LAMMPS's ``fix nve/sphere`` + gran/hooke/history: half kick (v, ω and the
 boundaries' impulse J), drift, a list rebuild when the displacement criterion asks, the forces
-(:mod:`.contact3d`: one fixed-order pass over the spheres), the second half kick. Every loop over
+(:mod:`.contact3d`: records, then the fixed-order gather), the second half kick. Every loop over
 spheres or records is a ``prange`` whose iterations write only their own rows, and every sum runs
 in a fixed order, so the result does not depend on the number of threads. :func:`run_steps3`
 does a step's second half kick, the next step's first and its drift in one pass (the same
@@ -15,7 +15,7 @@ import numpy as np
 from numba import njit, prange
 
 from .arrays3d import Pairs3
-from .contact3d import sphere_forces
+from .contact3d import gather, record_forces
 from .neighbours3d import build_pairs3, displacement_halfdiag3
 
 
@@ -84,14 +84,17 @@ def rebuild3(d, p, box):
                 x[i, 1] -= box.ly * np.floor(x[i, 1] / box.ly)
     q = build_pairs3(x, d.r, box, p)
     p.x_ref[:, :] = x
-    return Pairs3(q.pj, q.img, q.xi, q.istart, q.touch, p.x_ref)
+    return Pairs3(q.pi, q.pj, q.img, q.xi, q.istart, q.tstart, q.trec, q.rf, q.rc, q.touch,
+                  p.x_ref)
 
 
 @njit(cache=True)
 def compute_forces3(d, p, walls, pl, law, law_w, box, dt):
     """Forces of the current state into d.f, d.tq, walls.fb, walls.fwall. Returns (touching
     records, spheres touching the target)."""
-    return sphere_forces(d, p, walls, pl, law, law_w, box, dt)
+    npc = record_forces(d, p, law, box, dt)
+    nt = gather(d, p, walls, pl, law_w, dt)
+    return npc, nt
 
 
 @njit(cache=True)

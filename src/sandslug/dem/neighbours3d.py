@@ -1,10 +1,7 @@
 """O(N) neighbour search of spheres: a 3D cell grid builds the Verlet list of contact records.
 
-The list holds, for each sphere i, every other sphere j closer than r_i + r_j + skin, and, with
-mirror planes, every image of j as close (any j, i itself too): each pair twice, once in each
-sphere's row (a full list: each sphere sums its own forces, no scatter). A row holds first the
-half list's records (i < j, and the images) by (j, img), then the pairs j < i by j
-(:func:`record_key`). It is built by one
+The list holds every pair (i < j) closer than r_i + r_j + skin, and, with mirror planes, every
+(i, image of j) as close (any j, i itself too), sorted by (i, j, img). It is built by one
 parallel search over the spheres (each sphere's keys into its own row of a scratch table, then
 sorted) and one parallel fill at each sphere's prefix-sum offset, so its order and content do not
 depend on the number of threads; the tangential spring of each record survives a rebuild (merged
@@ -175,8 +172,7 @@ def make_grid(x, r, box):
 @njit(cache=True, inline="always")
 def _candidates(i, img, q0, q1, q2, ri, rmax, xs, rs, order, start, box, gi, gf, buf, c):
     """Sphere i's records (j, img) for one image kind appended to its row of ``buf`` from
-    column c on: returns c + their number. The row holds buf.shape[1] − 1 keys
-    :func:`record_key`; past
+    column c on: returns c + their number. The row holds buf.shape[1] − 1 keys 4 j + img; past
     that the count goes on but the keys land in the last column (the caller then searches again
     with wider rows). xs, rs: the positions and radii in cell order (``order``), so the spheres
     of a row of cells are contiguous; q sphere i's centre, ri its radius. The grid as plain
@@ -191,7 +187,6 @@ def _candidates(i, img, q0, q1, q2, ri, rmax, xs, rs, order, start, box, gi, gf,
         if q1 > cut:
             return c
         q1 = -q1
-    n = xs.shape[0]
     nx = gi[0]
     ny = gi[1]
     nz = gi[2]
@@ -233,8 +228,8 @@ def _candidates(i, img, q0, q1, q2, ri, rmax, xs, rs, order, start, box, gi, gf,
                     if box.periodic_y:
                         d1 -= box.ly * np.rint(d1 / box.ly)
                     rc = ri + rs[s] + box.skin
-                    hit = (d0 * d0 + d1 * d1 + d2 * d2 < rc * rc) & ((img != 0) | (j != i))
-                    buf[i, min(c, last)] = 4 * (j + n * ((img == 0) & (j < i))) + img
+                    hit = (d0 * d0 + d1 * d1 + d2 * d2 < rc * rc) & ((img != 0) | (j > i))
+                    buf[i, min(c, last)] = 4 * j + img
                     c += np.int64(hit)
     return c
 
@@ -310,20 +305,13 @@ def _search_one(i, x, r, rmax, nimg, xs, rs, order, start, box, gi, gf, buf, cnt
             buf[i, b + 1] = kk
 
 
-@njit(cache=True, inline="always")
-def record_key(i, j, img, n):
-    """The sort key of sphere i's record (j, img) among N = n spheres: 4 j + img for a mirror
-    image or j > i, 4 (n + j) for j < i, so that a row holds first the records of the half list
-    (the pairs i < j and the images, by (j, img)), then the pairs j < i by j."""
-    return 4 * (j + n * ((img == 0) & (j < i))) + img
-
-
 @njit(parallel=True, cache=True)
-def _fill_pass(buf, istart, ost, opj, oimg, oxi, otouch, pj, img, xi, touch):
-    """Each sphere's sorted keys at its offset; the spring and touch flag of a record of the
-    old list merged in by key (a new record: zeros), so that a record out of contact keeps
-    xi = 0, touch = 0 (:func:`.contact3d.sphere_forces` writes those only on leaving
-    contact)."""
+def _fill_pass(buf, istart, ost, opj, oimg, oxi, orf, orc, otouch, pi, pj, img, xi, rf, rc,
+               touch):
+    """Each sphere's sorted keys at its offset; the spring, force, n × F_s and touch flag of a
+    record of the old list merged in by key (a new record: zeros), so that a record out of
+    contact keeps xi = rf = rc = 0, touch = 0 (:func:`.contact3d.record_forces` writes those
+    only on leaving contact)."""
     n = istart.shape[0] - 1
     for q in prange(N_BLOCKS):
         ia, ib = block_range(q, n)
@@ -334,25 +322,29 @@ def _fill_pass(buf, istart, ost, opj, oimg, oxi, otouch, pj, img, xi, touch):
             for a in range(istart[i + 1] - k0):
                 key = buf[i, a]
                 k = k0 + a
-                jj = key >> 2
-                pj[k] = jj - n * (jj >= n)
-                img[k] = key & 3
-                while ko < kend and record_key(i, opj[ko], oimg[ko], n) < key:
+                pi[k] = i
+                pj[k] = key // 4
+                img[k] = key % 4
+                while ko < kend and 4 * opj[ko] + oimg[ko] < key:
                     ko += 1
-                if ko < kend and record_key(i, opj[ko], oimg[ko], n) == key:
+                if ko < kend and 4 * opj[ko] + oimg[ko] == key:
                     for c in range(3):
                         xi[k, c] = oxi[ko, c]
+                        rf[k, c] = orf[ko, c]
+                        rc[k, c] = orc[ko, c]
                     touch[k] = otouch[ko]
                 else:
                     for c in range(3):
                         xi[k, c] = 0.0
+                        rf[k, c] = 0.0
+                        rc[k, c] = 0.0
                     touch[k] = 0
 
 
 @njit(cache=True)
 def build_pairs3(x, r, box, old):
     """The new record list for positions x (periodic axes already wrapped); springs of ``old``
-    (a Pairs3) carried over by key, with their touch flags. Returns a Pairs3 with
+    (a Pairs3) carried over by key, with their forces and touch flags. Returns a Pairs3 with
     x_ref = old.x_ref (the caller sets it). One search of the cells into rows of keys as wide as
     the old list's widest (plus room), widened and repeated only if a sphere has more; then the
     rows are packed at their prefix sums."""
@@ -367,7 +359,7 @@ def build_pairs3(x, r, box, old):
         xs[s, 1] = x[j, 1]
         xs[s, 2] = x[j, 2]
         rs[s] = r[j]
-    width = 24
+    width = 16
     for i in range(n):
         width = max(width, old.istart[i + 1] - old.istart[i] + 8)
     cnt = np.zeros(n + 1, np.int64)
@@ -379,50 +371,33 @@ def build_pairs3(x, r, box, old):
         width = most
     istart = np.cumsum(cnt)
     K = istart[n]
-    pj = np.empty(K, np.int32)
-    img = np.empty(K, np.int8)
+    pi = np.empty(K, np.int64)
+    pj = np.empty(K, np.int64)
+    img = np.empty(K, np.int64)
     xi = np.empty((K, 3))
-    touch = np.empty(K, np.int8)
-    _fill_pass(buf, istart, old.istart, old.pj, old.img, old.xi, old.touch, pj, img, xi, touch)
-    return Pairs3(pj, img, xi, istart, touch, old.x_ref)
+    rf = np.empty((K, 3))
+    rc = np.empty((K, 3))
+    touch = np.empty(K, np.int64)
+    _fill_pass(buf, istart, old.istart, old.pj, old.img, old.xi, old.rf, old.rc, old.touch, pi, pj,
+               img, xi, rf, rc, touch)
+    # the real records by their j (ascending record index): the gather's fixed order
+    tc = np.zeros(n + 1, np.int64)
+    for k in range(K):
+        if img[k] == 0:
+            tc[pj[k] + 1] += 1
+    tstart = np.cumsum(tc)
+    trec = np.empty(tstart[n], np.int64)
+    fill = tstart[:-1].copy()
+    for k in range(K):
+        if img[k] == 0:
+            trec[fill[pj[k]]] = k
+            fill[pj[k]] += 1
+    return Pairs3(pi, pj, img, xi, istart, tstart, trec, rf, rc, touch, old.x_ref)
 
 
 def empty_pairs(n: int) -> Pairs3:
     """A list with no records (before the first build)."""
-    return Pairs3(np.empty(0, np.int32), np.empty(0, np.int8), np.empty((0, 3)),
-                  np.zeros(n + 1, np.int64), np.empty(0, np.int8), np.zeros((n, 3)))
-
-
-@njit(cache=True)
-def full_from_half(istart, pj, img, xi, touch, tstart, trec, pi, x_ref):
-    """The full list (:class:`.arrays3d.Pairs3`) of a half list as checkpoints before it held
-    it (records (i, j, img) with j > i or img ≠ 0, sorted; tstart, trec: the records where each
-    sphere is j): each row the sphere's own records, then the pairs where it is j, by i, with
-    the spring −ξ."""
-    n = istart.shape[0] - 1
-    fs = np.zeros(n + 1, np.int64)
-    for i in range(n):
-        fs[i + 1] = fs[i] + (istart[i + 1] - istart[i]) + (tstart[i + 1] - tstart[i])
-    K = fs[n]
-    qj = np.empty(K, np.int32)
-    qi = np.empty(K, np.int8)
-    qx = np.empty((K, 3))
-    qt = np.empty(K, np.int8)
-    for i in range(n):
-        o = fs[i]
-        for k in range(istart[i], istart[i + 1]):
-            qj[o] = pj[k]
-            qi[o] = img[k]
-            qt[o] = touch[k]
-            for c in range(3):
-                qx[o, c] = xi[k, c]
-            o += 1
-        for t in range(tstart[i], tstart[i + 1]):
-            k = trec[t]
-            qj[o] = pi[k]
-            qi[o] = 0
-            qt[o] = touch[k]
-            for c in range(3):
-                qx[o, c] = -xi[k, c]
-            o += 1
-    return Pairs3(qj, qi, qx, fs, qt, x_ref)
+    z = np.empty(0, np.int64)
+    return Pairs3(z, z.copy(), z.copy(), np.empty((0, 3)), np.zeros(n + 1, np.int64),
+                  np.zeros(n + 1, np.int64), z.copy(), np.empty((0, 3)), np.empty((0, 3)),
+                  z.copy(), np.zeros((n, 3)))

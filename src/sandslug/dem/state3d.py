@@ -17,7 +17,6 @@ from ..errors import SandslugError
 from .arrays3d import N_MIRRORS, Box3, Pairs3, Planes3, Spheres, Walls3
 from .contact3d import contact_energy3, max_overlap3
 from .integrate3d import compute_forces3, rebuild3, run_steps3
-from .neighbours3d import empty_pairs, full_from_half
 from .state import CHECKPOINT_LAYOUT, check_checkpoint_layout
 
 _COUNTERS = ("t", "dt", "n_steps", "n_rebuilds", "n_pair_contacts", "n_target_contacts")
@@ -27,17 +26,17 @@ _MALLOC_SET = False
 def keep_freed_memory() -> None:
     """Ask glibc's malloc (once per process; elsewhere nothing) to keep freed blocks up to
     32 MiB for reuse instead of handing them back to the system: each list rebuild allocates
-    a new list of some MB and frees the old one, and with the default thresholds every rebuild
-    then page-faults its new memory in afresh (~13 ms of a ~40 ms rebuild of the rigid-3d
-    slug). Only the allocator's policy changes, never a result."""
+    a new list of some MB and frees the old one, and with glibc's default thresholds every
+    rebuild then page-faults its new memory in afresh (~13 ms of a ~40 ms rebuild of the
+    rigid-3d slug on the development machine). Only the allocator's policy changes, never a
+    result."""
     global _MALLOC_SET
     if _MALLOC_SET:
         return
     _MALLOC_SET = True
     try:
         import ctypes
-        libc = ctypes.CDLL(None)
-        mallopt = libc.mallopt
+        mallopt = ctypes.CDLL(None).mallopt
     except (OSError, AttributeError):
         return
     M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3
@@ -115,7 +114,11 @@ class SphereSystem:
         self.fwall = np.zeros((npl + N_MIRRORS, 3))
         self.J = np.zeros((npl + N_MIRRORS, 3))
         self.ttouch = np.zeros(n, np.int64)
-        self.pairs = empty_pairs(n)
+        z = np.empty(0, np.int64)
+        self.pi, self.pj, self.img, self.trec, self.touch = z, z.copy(), z.copy(), z.copy(), z.copy()
+        self.xi, self.rf, self.rc = np.empty((0, 3)), np.empty((0, 3)), np.empty((0, 3))
+        self.istart = np.zeros(n + 1, np.int64)
+        self.tstart = np.zeros(n + 1, np.int64)
         self.x_ref = self.x.copy()
         pl = list(self.planes)
         self.pl_normal = np.array([p.normal for p in pl], float).reshape(npl, 3)
@@ -140,20 +143,13 @@ class SphereSystem:
 
     @property
     def pairs(self) -> Pairs3:
-        return Pairs3(self.pj, self.img, self.xi, self.istart, self.touch, self.x_ref)
+        return Pairs3(self.pi, self.pj, self.img, self.xi, self.istart, self.tstart, self.trec,
+                      self.rf, self.rc, self.touch, self.x_ref)
 
     @pairs.setter
     def pairs(self, p: Pairs3) -> None:
-        self.pj, self.img, self.xi, self.istart, self.touch, self.x_ref = p
-
-    @property
-    def pi(self) -> np.ndarray:
-        """Each record's sphere i (the row it is in)."""
-        return np.repeat(np.arange(self.n), np.diff(self.istart))
-
-    def half_records(self) -> np.ndarray:
-        """The half list (each pair once: j > i, and the mirror images): a boolean (K,)."""
-        return (self.img != 0) | (self.pj > self.pi)
+        (self.pi, self.pj, self.img, self.xi, self.istart, self.tstart, self.trec, self.rf,
+         self.rc, self.touch, self.x_ref) = p
 
     @property
     def walls(self) -> Walls3:
@@ -202,17 +198,7 @@ class SphereSystem:
         check_checkpoint_layout(st)
         for name, struct in (("spheres", Spheres), ("pairs", Pairs3), ("walls", Walls3)):
             for k in struct._fields:
-                if name == "pairs" and f"{prefix}pairs_trec" in st:
-                    continue  # a checkpoint with the half list (before the full list)
-                a = np.array(st[f"{prefix}{name}_{k}"])
-                old = getattr(self, k, None)
-                setattr(self, k, a.astype(old.dtype) if old is not None else a)
-        if f"{prefix}pairs_trec" in st:
-            self.pairs = full_from_half(st[f"{prefix}pairs_istart"], st[f"{prefix}pairs_pj"],
-                                        st[f"{prefix}pairs_img"], st[f"{prefix}pairs_xi"],
-                                        st[f"{prefix}pairs_touch"], st[f"{prefix}pairs_tstart"],
-                                        st[f"{prefix}pairs_trec"], st[f"{prefix}pairs_pi"],
-                                        np.array(st[f"{prefix}pairs_x_ref"]))
+                setattr(self, k, np.array(st[f"{prefix}{name}_{k}"]))
         for k in _COUNTERS:
             setattr(self, k, type(getattr(self, k))(np.asarray(st[f"{prefix}{k}"])))
 
