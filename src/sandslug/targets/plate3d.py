@@ -57,9 +57,10 @@ MIN_PLAN_DIVISIONS = 12  # at least R/this (or a/2/this)
 RING_PERIODS = 16
 
 
-# a hexahedron-step's cost in CST-steps for the run's estimate (benchmarks/fe3d.py: 5-18 us a
-# hex-step against ~0.1 us a CST-step, loaded machine, 2026-12-22)
-HEX_COST = 100.0
+# a hexahedron-step's cost in CST-steps for the run's estimate (benchmarks/fe3d.py after the
+# SIMD block loop: 1.2-1.5 us a hex-step one thread; benchmarks/fe.py: 0.08 us a CST-step;
+# loaded machine, 2026-12-22)
+HEX_COST = 15.0
 
 
 class Plate3D(FoamCore, StructureTarget):
