@@ -14,8 +14,8 @@ front of the face. The sphere's one surface contact is its nearest face (smalles
 to the lowest face index); δ = R − g > 0 touches. A sphere over the edge shared by two faces
 gets the same point from both: one contact, continuous across the edge.
 
-The force is the contact law's sphere–wall force (:mod:`sandslug.dem.laws`: ``record_normal``,
-``record_tangential``; m_eff = m_p, r_eff = R, μ = the wall friction), from the relative
+The force is the contact law's sphere–wall force (:func:`sandslug.dem.contact3d.wall_force`, the
+planes' own, over :mod:`sandslug.dem.laws`' ``record_normal``, ``record_tangential``; m_eff = m_p, r_eff = R, μ = the wall friction), from the relative
 velocity of the contact point v_r = v_p − R ω × n − v_c with v_c = Σ N_a v_a; the tangential
 spring (one per sphere, ``hist``) is carried and rotated as against a plane. The sphere receives
 F and −R n × F_s; node a receives −N_a(ξ*, η*) F: the coupling conserves linear momentum
@@ -44,7 +44,7 @@ import numpy as np
 from numba import njit, prange
 
 from .dem.integrate3d import compute_forces3, drift3, half_kick3, rebuild3
-from .dem.laws import record_normal, record_tangential
+from .dem.contact3d import wall_force
 from .dem.neighbours3d import displacement_halfdiag3
 
 # slots of Surface3.out
@@ -241,31 +241,18 @@ def _law(v, w, r, m, f, tq, face, geo, hist, fs, law_w, mu, dt):
                 hist[i, c] = 0.0
                 fs[i, c] = 0.0
             continue
-        R = r[i]
-        n0, n1, n2, delta = geo[i, 0], geo[i, 1], geo[i, 2], geo[i, 3]
-        c0 = R * w[i, 0]
-        c1 = R * w[i, 1]
-        c2 = R * w[i, 2]
-        vr0 = v[i, 0] - (c1 * n2 - c2 * n1) - geo[i, 4]
-        vr1 = v[i, 1] - (c2 * n0 - c0 * n2) - geo[i, 5]
-        vr2 = v[i, 2] - (c0 * n1 - c1 * n0) - geo[i, 6]
-        vn = vr0 * n0 + vr1 * n1 + vr2 * n2
-        fn, cdash = record_normal(law_w, m[i], R, delta, -vn)
-        fs0, fs1, fs2, s0, s1, s2 = record_tangential(
-            law_w, mu, R, delta, fn, dt, (hist[i, 0], hist[i, 1], hist[i, 2]), (n0, n1, n2),
-            (vr0 - vn * n0, vr1 - vn * n1, vr2 - vn * n2))
+        (g0, g1, g2), (a0, a1, a2), (s0, s1, s2) = wall_force(
+            law_w, mu, r[i], m[i], v, w, i, (geo[i, 0], geo[i, 1], geo[i, 2]), geo[i, 3],
+            (geo[i, 4], geo[i, 5], geo[i, 6]), (hist[i, 0], hist[i, 1], hist[i, 2]), dt)
         hist[i, 0] = s0
         hist[i, 1] = s1
         hist[i, 2] = s2
-        g0 = fn * n0 + fs0
-        g1 = fn * n1 + fs1
-        g2 = fn * n2 + fs2
         f[i, 0] += g0
         f[i, 1] += g1
         f[i, 2] += g2
-        tq[i, 0] -= R * (n1 * fs2 - n2 * fs1)
-        tq[i, 1] -= R * (n2 * fs0 - n0 * fs2)
-        tq[i, 2] -= R * (n0 * fs1 - n1 * fs0)
+        tq[i, 0] += a0
+        tq[i, 1] += a1
+        tq[i, 2] += a2
         fs[i, 0] = g0
         fs[i, 1] = g1
         fs[i, 2] = g2

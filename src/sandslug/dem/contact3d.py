@@ -37,6 +37,30 @@ from .laws import record_energy, record_normal, record_tangential
 from .neighbours3d import N_BLOCKS, block_range
 
 
+@njit(cache=True)  # not inlined: numba's parallel analysis stays out of its tuples
+def wall_force(law_w, mu, ri, mi, v, w, i, n, delta, u, s, dt):
+    """Sphere i (radius ri, mass mi; rows of v, w) against a wall of infinite mass with unit
+    normal n into the sphere, overlap delta, the wall's velocity u at the contact (a plate's
+    face; zeros for a static plane) and the tangential spring s: the force g on the sphere, its
+    torque's terms (added to the sphere's torque) and the new spring (the law's sphere–wall
+    contact, m_eff = m_i, r_eff = r_i). Shared by the planes (here) and the hex face
+    (coupling3d)."""
+    n0, n1, n2 = n
+    c0 = ri * w[i, 0]
+    c1 = ri * w[i, 1]
+    c2 = ri * w[i, 2]
+    vr0 = v[i, 0] - (c1 * n2 - c2 * n1) - u[0]
+    vr1 = v[i, 1] - (c2 * n0 - c0 * n2) - u[1]
+    vr2 = v[i, 2] - (c0 * n1 - c1 * n0) - u[2]
+    vn = vr0 * n0 + vr1 * n1 + vr2 * n2
+    fn, cdash = record_normal(law_w, mi, ri, delta, -vn)
+    fs0, fs1, fs2, s0, s1, s2 = record_tangential(
+        law_w, mu, ri, delta, fn, dt, s, n, (vr0 - vn * n0, vr1 - vn * n1, vr2 - vn * n2))
+    g = (fn * n0 + fs0, fn * n1 + fs1, fn * n2 + fs2)
+    t = (-ri * (n1 * fs2 - n2 * fs1), -ri * (n2 * fs0 - n0 * fs2), -ri * (n0 * fs1 - n1 * fs0))
+    return g, t, (s0, s1, s2)
+
+
 @njit(cache=True, inline="always")
 def _image_x(x, j, img):
     """Position of sphere j or of its mirror image ``img``."""
@@ -228,30 +252,18 @@ def _gather_par(d, p, walls, pl, near, law_w, dt):
                     for c in range(3):
                         xiw[i, b, c] = 0.0
                     continue
-                c0 = ri * w[i, 0]
-                c1 = ri * w[i, 1]
-                c2 = ri * w[i, 2]
-                vr0 = v[i, 0] - (c1 * n2 - c2 * n1)
-                vr1 = v[i, 1] - (c2 * n0 - c0 * n2)
-                vr2 = v[i, 2] - (c0 * n1 - c1 * n0)
-                vn = vr0 * n0 + vr1 * n1 + vr2 * n2
-                fn, cdash = record_normal(law_w, m[i], ri, delta, -vn)
-                fs0, fs1, fs2, s0, s1, s2 = record_tangential(
-                    law_w, disc[b, 4], ri, delta, fn, dt,
-                    (xiw[i, b, 0], xiw[i, b, 1], xiw[i, b, 2]),
-                    (n0, n1, n2), (vr0 - vn * n0, vr1 - vn * n1, vr2 - vn * n2))
+                (g0, g1, g2), (a0, a1, a2), (s0, s1, s2) = wall_force(
+                    law_w, disc[b, 4], ri, m[i], v, w, i, (n0, n1, n2), delta, (0.0, 0.0, 0.0),
+                    (xiw[i, b, 0], xiw[i, b, 1], xiw[i, b, 2]), dt)
                 xiw[i, b, 0] = s0
                 xiw[i, b, 1] = s1
                 xiw[i, b, 2] = s2
-                g0 = fn * n0 + fs0
-                g1 = fn * n1 + fs1
-                g2 = fn * n2 + fs2
                 f0 += g0
                 f1 += g1
                 f2 += g2
-                t0 -= ri * (n1 * fs2 - n2 * fs1)
-                t1 -= ri * (n2 * fs0 - n0 * fs2)
-                t2 -= ri * (n0 * fs1 - n1 * fs0)
+                t0 += a0
+                t1 += a1
+                t2 += a2
                 fb[i, b, 0] = g0
                 fb[i, b, 1] = g1
                 fb[i, b, 2] = g2
