@@ -185,8 +185,7 @@ def sphere_steps(spec, t_end: float, dt: float) -> int:
     over its load and :data:`SAND_PERIODS` periods (the spheres at rest on it or flying off
     are no longer stepped then)."""
     target = spec.target
-    rings = getattr(target, "rings", None)
-    if rings is not None and target.has_structure and rings():
+    if target.rings():
         t_sand = (1.5 * target.response_time(spec.sand, "sand")
                   + SAND_PERIODS / target.frequency())
         t_end = min(t_end, t_sand)

@@ -201,6 +201,12 @@ class Target(Section):
         return self.model_dump(include=set(self.model_fields_set) | {"kind"}, exclude_none=True)
 
     # --- the FE structure (kinds with ``has_structure``: see structure.StructureTarget) --
+    def rings(self) -> bool:
+        """Whether the structure keeps oscillating on its supports after the load (nothing lets
+        it go): then its ``frequency()`` sets how long the sand stays on it (plausible's
+        estimate) and its end time. False: it comes to rest or lifts off."""
+        return False
+
     def core_elements(self, mesh):
         """Indices of the elements of a crushable core (None: no core)."""
         return None
