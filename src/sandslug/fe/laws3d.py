@@ -21,8 +21,8 @@ column 7.
   2D (issue 24, :mod:`.constitutive.foam_overstress`): below the relative volume J_f the
   compacted cell walls carry p_s = E_c (1/J − 1/J_f) beside the skeleton, σ = σ_skeleton − p_s I,
   with ln J read from the law's own state, tr σ_skeleton/(3K) + tr ε^p (the trace of the
-  element's strain increments, the assumed dilatation and the enhanced strain included, which is
-  what the stress has seen; rotations keep it).
+  point's strain increments; rotations keep it). A foam hex gives each point its own dilatation
+  and no enhanced strain (hex.py), so this is the point's ln J_g.
 
 The 2D laws are not changed: these functions sit beside them.
 """
