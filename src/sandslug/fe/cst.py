@@ -124,16 +124,18 @@ def cst_scratch(mat, mcon):
 
 
 @nb.njit(cache=True)
-def gather_tris(x, v, tri, X):
-    """X (:class:`ElementScratch`, 12 per triangle) from the nodes' x and v."""
-    for e in range(tri.shape[0]):
-        o = 12 * e
-        for i in range(3):
-            n = tri[e, i]
+def gather_elements(x, v, conn, X):
+    """X (:class:`ElementScratch`, 4 rows of the element's k nodes each: x_1, x_2, v_1, v_2)
+    from the nodes' x and v; k = conn.shape[1] (3: the CST's, 4: the quad's)."""
+    k = conn.shape[1]
+    for e in range(conn.shape[0]):
+        o = 4 * k * e
+        for i in range(k):
+            n = conn[e, i]
             X[o + i] = x[n, 0]
-            X[o + 3 + i] = x[n, 1]
-            X[o + 6 + i] = v[n, 0]
-            X[o + 9 + i] = v[n, 1]
+            X[o + k + i] = x[n, 1]
+            X[o + 2 * k + i] = v[n, 0]
+            X[o + 3 * k + i] = v[n, 1]
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -303,7 +305,7 @@ def cst_elements(fs, fm, mcon, law, scr, dt, last):
     ne = tri.shape[0]
     eel = cst_energy_n(x, v, dt, tri, mat, law, mtab, sig, hist, fs.area0) if last else 0.0
     s = sig.reshape(sig.size)
-    gather_tris(x, v, tri, scr.X)
+    gather_elements(x, v, tri, scr.X)
     tri_trial_stresses(scr.X, s, scr.T, scr.A, scr.ok, scr.lam, scr.mu, dt)
     for e in range(ne):
         if not scr.ok[e]:

@@ -38,7 +38,8 @@ import numba as nb
 from . import constitutive as C
 from .constitutive.elastic import p_wave_speed, predictor
 from .constitutive.layout import E, KIND, NU, RHO
-from .cst import ElementScratch, element_scratch, energy_density, rotate, spin_rotation
+from .cst import (ElementScratch, element_scratch, energy_density, gather_elements, rotate,
+                  spin_rotation)
 
 # The quad loop's passes (:func:`trial_stresses`, :func:`nodal_forces`) run four quads at once in
 # SIMD lanes only if LLVM's loop vectorizer may check at run time that their flat arrays do not
@@ -197,19 +198,6 @@ def quad_scratch(mat, mcon):
     return element_scratch(mat, mcon, 4, 4)
 
 
-@nb.njit(cache=True)
-def gather_quads(x, v, quad, X):
-    """X (:class:`QuadScratch`) from the nodes' x and v."""
-    for q in range(quad.shape[0]):
-        o = 16 * q
-        for i in range(4):
-            n = quad[q, i]
-            X[o + i] = x[n, 0]
-            X[o + 4 + i] = x[n, 1]
-            X[o + 8 + i] = v[n, 0]
-            X[o + 12 + i] = v[n, 1]
-
-
 @nb.njit(cache=True, inline="always", error_model="numpy")
 def trial_point(s, o, mid, vel, rate, lam, mu, dt, xi, eta):
     """Gauss point (ξ, η)'s trial stress (module docstring) from its σ^n at s[o … o + 3]:
@@ -363,7 +351,7 @@ def quad_elements(fs, fm, mcon, law, scr, dt, last):
     # the elastic energy of σ^n on x^n = x^{n+1} − dt v, before σ is updated
     eel = quad_elastic_energy(x, v, dt, quad, mat, mtab, sig, hist, fs.area0) if last else 0.0
     s = sig.reshape(sig.size)
-    gather_quads(x, v, quad, scr.X)
+    gather_elements(x, v, quad, scr.X)
     trial_stresses(scr.X, s, scr.T, scr.A, scr.ok, scr.lam, scr.mu, dt)
     for q in range(quad.shape[0]):
         if not scr.ok[q]:
